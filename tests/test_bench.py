@@ -25,8 +25,9 @@ def test_smoke_suite_record_describes_machine_cases_and_references(tmp_path: Pat
     machine = record["machine"]
     assert machine["cpu_model"] == cpu_model() and machine["card"].startswith(cpu_model()) and machine["device"] == "cpu"
     assert {"date", "hostname", "cpu_count", "load_average", "warp", "colsim"} <= set(machine)
+    assert record["complete"] is True
     groups = {c["group"] for c in record["cases"]}
-    assert {"columns", "particles", "law", "reference"} <= groups
+    assert {"columns", "particles", "law", "diagnostics", "reference"} <= groups
     assert {c["law"] for c in record["cases"] if c["group"] == "law"} == set(colsim.laws())
     for case in record["cases"]:
         for key in ("precision", "columns", "particles", "particle_steps_per_s", "wall_time", "simulated_time", "dt", "memory"):
@@ -40,6 +41,30 @@ def test_smoke_suite_record_describes_machine_cases_and_references(tmp_path: Pat
     assert "LIGGGHTS" in out.out
     again = colsim_cli(capsys, "bench", "--from-json", output)
     assert again.code == 0 and again.out == out.out
+
+
+def test_a_suite_stopped_part_way_keeps_the_cases_it_measured(tmp_path: Path, capsys, monkeypatch):
+    """The record is rewritten after every case: a failure in the third case leaves the first two
+    on disk, marked incomplete, and the CLI says what failed without a traceback."""
+    import colsim.bench.suite as suite_module
+
+    real = suite_module.measure_case
+    calls = []
+
+    def failing(case, **kwargs):
+        calls.append(case)
+        if len(calls) == 3:
+            raise colsim.SceneError("run.device", "cpu", "a device that does not fail in this test")
+        return real(case, **kwargs)
+
+    monkeypatch.setattr(suite_module, "measure_case", failing)
+    output = tmp_path / "bench.json"
+    out = colsim_cli(capsys, "bench", "--suite", "smoke", "--device", "cpu", "-o", output)
+    assert out.code == 2 and "Traceback" not in out.err and "run.device" in out.err
+    record = json.loads(output.read_text())
+    assert record["complete"] is False and len(record["cases"]) == 2
+    shown = colsim_cli(capsys, "bench", "--from-json", output)
+    assert shown.code == 0 and "incomplete record" in shown.out
 
 
 def test_c_reference_integrates_the_same_column_as_colsim():

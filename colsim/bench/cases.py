@@ -115,7 +115,8 @@ def _suite(name: str, target: float, repeats: int, columns: tuple[int, ...], par
 
 SUITES = {
     "smoke": Suite("smoke", 0.02, 1, (BenchCase("columns", 1, 5), BenchCase("columns", 4, 5), BenchCase("particles", 4, 1),
-                                      BenchCase("law", 4, 5), BenchCase("reference", 4, 5, references=("c", "numpy")))),
+                                      BenchCase("law", 4, 5), BenchCase("diagnostics", 4, 5, diagnostics="all"),
+                                      BenchCase("reference", 4, 5, references=("c", "numpy")))),
     "quick": _suite("quick", 0.5, 3, columns=(1, 16, 256, 1024, 4096, 16384), particles=(1, 20, 100, 1000)),
     "full": _suite("full", 3.0, 3, columns=(1, 10, 100, 1000, 10_000, 100_000), particles=(1, 20, 100, 1000), gpu_columns=(2**17,)),
 }
@@ -140,6 +141,7 @@ def bench_scene(case: BenchCase, *, duration: float, device: str, energy: bool =
         "contact": {"law": case.law},
         "floor": {"motion": "taps", "frequency": FREQUENCY, "taps": 1, "amplitude": AMPLITUDES[0]},
         "run": {"duration": duration, "precision": case.precision, "integrator": case.integrator, "device": device, "threads": case.threads},
-        "record": {"interval": INTERVAL, "series": list(series), "summary": list(summaries)},
+        "record": {"interval": INTERVAL, "series": list(series), "summary": list(summaries),
+                   **({"spheres": sorted({1, case.particles})} if case.diagnostics == "all" else {})},
         **({"sweep": {"floor.amplitude": amplitudes}} if case.columns > 1 else {}),
     }, name=f"bench {case.name}")

@@ -34,12 +34,25 @@ LIGGGHTS_SWEEP = (64, 20)
 Progress = Callable[[str], None]
 
 
-def run_suite(name: str, *, device: str = "auto", notes: str = "", progress: Progress | None = None) -> dict[str, Any]:
-    """Run suite ``name`` (``smoke``, ``quick``, ``full``) on ``device``; the JSON record."""
+def run_suite(name: str, *, device: str = "auto", notes: str = "", progress: Progress | None = None,
+              on_record: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+    """Run suite ``name`` (``smoke``, ``quick``, ``full``) on ``device``; the JSON record.
+
+    ``on_record`` receives the record so far (``"complete": False``) after every case, so that a
+    suite stopped part way keeps the cases it measured, and the whole record at the end.
+    """
     device_name = resolve_device(device)
     laws = tuple(registered_laws())
     suite = SUITES[name].for_device(device_name, laws)
     say = progress or (lambda text: None)
+    keep = on_record or (lambda record: None)
+    machine = machine_info(device_name)
+
+    def record(cases: list[dict[str, Any]], liggghts: dict[str, Any] | None, complete: bool) -> dict[str, Any]:
+        return {"format": FORMAT, "format_version": FORMAT_VERSION, "suite": suite.name, "notes": notes, "machine": machine,
+                "target_seconds": suite.target_seconds, "repeats": suite.repeats, "complete": complete, "cases": cases,
+                "liggghts": liggghts}
+
     measured: dict[BenchCase, CaseTiming] = {}
     cases = []
     for k, case in enumerate(suite.cases):
@@ -57,10 +70,10 @@ def run_suite(name: str, *, device: str = "auto", notes: str = "", progress: Pro
         cases.append(entry)
         say(f"[{k + 1}/{len(suite.cases)}] {case.group}: {case.name}: {entry['particle_steps_per_s']:.3g} particle-steps/s, "
             f"{entry['ns_per_particle_step']:.3g} ns/particle-step" + "".join(f", {r} ×{x:.3g}" for r, x in entry["ratio"].items()))
-    record = {"format": FORMAT, "format_version": FORMAT_VERSION, "suite": suite.name, "notes": notes, "machine": machine_info(device_name),
-              "target_seconds": suite.target_seconds, "repeats": suite.repeats, "cases": cases,
-              "liggghts": _liggghts(suite, device_name, say)}
-    return record
+        keep(record(cases, None, complete=False))
+    final = record(cases, _liggghts(suite, device_name, say), complete=True)
+    keep(final)
+    return final
 
 
 def _case_json(case: BenchCase, timing: CaseTiming, device: str) -> dict[str, Any]:

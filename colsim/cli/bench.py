@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -42,9 +43,15 @@ def bench(args: argparse.Namespace) -> int:
         load_plugins(args.plugin)
         output = output_path(args.output or f"bench-{args.suite}-{args.device.replace(':', '')}.json", option="--output")
         progress = None if args.quiet else (lambda text: print(text, file=sys.stderr, flush=True))
-        record = run_suite(args.suite, device=args.device, notes=args.notes, progress=progress)
-        record["command"] = args.command_line
-        output.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+
+        def keep(partial: dict) -> None:
+            # Written after every case and published atomically: a suite stopped part way keeps what it measured.
+            partial["command"] = args.command_line
+            staging = output.with_name(output.name + ".partial")
+            staging.write_text(json.dumps(partial, indent=1) + "\n", encoding="utf-8")
+            os.replace(staging, output)
+
+        record = run_suite(args.suite, device=args.device, notes=args.notes, progress=progress, on_record=keep)
         print(f"record: {output}", file=sys.stderr)
     show(make_console(sys.stdout), render_bench(record))
     return 0

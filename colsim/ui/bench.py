@@ -36,7 +36,10 @@ def render_bench(record: dict[str, Any]) -> Group:
     groups = list(dict.fromkeys(c["group"] for c in record["cases"]))
     for group in groups:
         parts += [Text(""), _group_table(group, [c for c in record["cases"] if c["group"] == group])]
-    parts += [Text(""), _liggghts(record["liggghts"])]
+    if record.get("liggghts") is not None:
+        parts += [Text(""), _liggghts(record["liggghts"])]
+    if record.get("complete") is False:
+        parts += [Text(""), Text(f"incomplete record: the suite stopped after {len(record['cases'])} cases", style="yellow")]
     return Group(*parts)
 
 
