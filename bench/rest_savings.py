@@ -6,7 +6,7 @@ are frozen) and ``"never"``.  Prints both wall times, their ratio, how many colu
 whether the summaries agree.  With Walton–Braun's undamped K₂ oscillations the longer columns
 never come to rest (SPEC §5); ``--law spring_dashpot`` damps them, so every column stops.
 
-    python bench/rest_savings.py [--threads 0] [--law walton_braun|spring_dashpot] [--out FILE.json]
+    python bench/rest_savings.py [--threads 0] [--law walton_braun|spring_dashpot] [--reload follow|hold] [--out FILE.json]
 """
 
 from __future__ import annotations
@@ -45,8 +45,9 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--law", default="walton_braun", help="walton_braun, or spring_dashpot (examples/custom_law_spring_dashpot.py), "
                         "whose damping brings every column to rest")
-    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "rest_savings.json")
+    parser.add_argument("--out", type=Path, help="JSON record (default bench/results/rest_savings_<law>_<reload>.json)")
     args = parser.parse_args()
+    args.out = args.out or ROOT / "bench" / "results" / f"rest_savings_{args.law}_{args.reload}.json"
     if args.law == "spring_dashpot":
         colsim.load_plugin(ROOT / "examples" / "custom_law_spring_dashpot.py")
     walls, results = {}, {}

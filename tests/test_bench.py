@@ -33,7 +33,7 @@ def test_smoke_suite_record_describes_machine_cases_and_references(tmp_path: Pat
         for key in ("precision", "columns", "particles", "particle_steps_per_s", "wall_time", "simulated_time", "dt", "memory"):
             assert key in case, key
         assert np.isclose(case["particle_steps"], case["columns"] * case["particles"] * case["steps"], rtol=1e-12)
-        assert case["memory"]["host_python_peak"] > 0
+        assert case["memory"]["host_python_peak"] > 0 and case["memory"]["device_arrays"] > 0
     reference = next(c for c in record["cases"] if c["group"] == "reference")
     assert reference["references"]["numpy"]["ns_per_particle_step"] > 0
     assert set(reference["ratio"]) == set(reference["references"]) - {n for n, r in reference["references"].items() if "unavailable" in r}

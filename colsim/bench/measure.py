@@ -7,9 +7,11 @@ the target wall time, and it is run ``repeats`` times: the fastest run is report
 kept beside it (on a shared machine the fastest is the least disturbed).  Wall time is colsim's stepping time
 (kernel set-up and initial state excluded; reported apart as ``compile_time``).
 
-Memory, per run: ``warp_arrays_allocated`` — bytes of Warp arrays the run allocated on its device
-(state, parameters, series buffers, all allocated at the start and held to the end, so this is
-its device footprint; counted by :class:`warp.ScopedMemoryTracker`);
+Memory, per run: ``device_arrays`` — bytes of the Warp arrays the run holds on its device (state,
+parameters, series buffers, all allocated at the start and held to the end), from colsim's own
+account of them (:func:`colsim.memory.estimate_scene`, the figure ``colsim show`` prints and the
+memory check refuses oversized sweeps with — Warp's allocation tracker misses CPU arrays that
+wrap NumPy memory);
 ``host_python_peak`` — Python and NumPy allocations (tracemalloc: the series copied to the
 host); ``host_rss_peak_increase`` — growth of the process's peak resident set (Linux resets the
 peak through ``/proc/self/clear_refs``; 0 when the run reuses memory freed by an earlier one;
@@ -21,7 +23,6 @@ after every launch), and Warp's mempool high-water mark.
 from __future__ import annotations
 
 import math
-import re
 import resource
 import statistics
 import tracemalloc
@@ -33,13 +34,12 @@ import numpy as np
 import warp as wp
 
 from ..result import Result, RunInfo
+from ..memory import estimate_scene
 from ..runner import simulate
 from .cases import DURATION_NOMINAL, INTERVAL, BenchCase, bench_scene
 
 __all__ = ["CaseTiming", "measure_case", "MemoryProbe"]
 
-TOTAL = re.compile(r"Total allocations:\n((?:[ \t]+\S+[ \t]+\d+ \([\d.]+ [KMGT]?B\)\n)+)")
-UNITS = {"B": 1, "KB": 2**10, "MB": 2**20, "GB": 2**30, "TB": 2**40}
 STATUS = Path("/proc/self/status")
 CLEAR_REFS = Path("/proc/self/clear_refs")
 
@@ -131,19 +131,14 @@ def _run_measured(scene, device: str) -> tuple[Result, dict[str, Any]]:
     free_before = int(wp.get_device(device).free_memory) if cuda else None
     rss_before = _status_kb("VmRSS")
     reset = _reset_peak_rss()
-    reports: list[str] = []
     probe = MemoryProbe(device)
     tracemalloc.start()
     try:
-        with wp.ScopedMemoryTracker("bench", print=False, report_func=reports.append) as tracker:
-            tracker.report()
-            result = simulate(scene, observers=[probe])
-            tracker.report()
+        result = simulate(scene, observers=[probe])
         _, traced_peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    allocated = _allocated(reports[-1], device) - _allocated(reports[0], device)
-    memory: dict[str, Any] = {"warp_arrays_allocated": allocated, "host_python_peak": int(traced_peak)}
+    memory: dict[str, Any] = {"device_arrays": estimate_scene(scene).device, "host_python_peak": int(traced_peak)}
     if reset and rss_before is not None:
         memory["host_rss_peak_increase"] = int((_status_kb("VmHWM") - rss_before) * 1024)
     else:
@@ -153,16 +148,6 @@ def _run_measured(scene, device: str) -> tuple[Result, dict[str, Any]]:
         if wp.is_mempool_enabled(device):
             memory["device_mempool_high_water"] = int(wp.get_mempool_used_mem_high(device))
     return result, memory
-
-
-def _allocated(report: str, device: str) -> int:
-    """Bytes Warp has allocated on ``device`` so far, from an allocation-tracking report."""
-    match = TOTAL.search(report)
-    for line in match.group(1).splitlines() if match else []:
-        name, _count, value, unit = line.replace("(", " ").replace(")", " ").split()
-        if name == device:
-            return int(float(value) * UNITS[unit])
-    return 0
 
 
 def _status_kb(key: str) -> int | None:

@@ -46,7 +46,8 @@ def render_bench(record: dict[str, Any]) -> Group:
 def _memory(case: dict[str, Any]) -> str:
     """MiB of the run's Warp arrays (on its device) + peak MiB of its host Python/NumPy data."""
     memory = case["memory"]
-    return f"{memory['warp_arrays_allocated'] / 2**20:.3g} + {memory['host_python_peak'] / 2**20:.2g}"
+    arrays = memory.get("device_arrays", memory.get("warp_arrays_allocated", 0))  # records before 2026-12-12 held the latter
+    return f"{arrays / 2**20:.3g} + {memory['host_python_peak'] / 2**20:.2g}"
 
 
 def _group_table(group: str, cases: list[dict[str, Any]]) -> Table:
