@@ -4,7 +4,7 @@ Runs a single sphere bouncing on the floor for 10⁶ steps with colsim's adaptiv
 compares the wall time with the same steps done in ONE kernel launch (the pure kernel time);
 the difference is what the chunking costs (launches, sample copies, progress bookkeeping).
 
-    python bench/launch_overhead.py [--device cpu] [--steps 1000000] [--out bench/results/launch_overhead.json]
+    python bench/launch_overhead.py [--device cpu] [--steps 1000000] [--series mass_center kinetic_energy] [--out FILE.json]
 """
 
 from __future__ import annotations
@@ -25,12 +25,12 @@ from colsim.state import State, initial_state_arrays
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def scene_for(steps: int) -> colsim.Scene:
+def scene_for(steps: int, series: list[str]) -> colsim.Scene:
     base = colsim.Scene.from_dict({
         "column": {"particles": 1},
         "initial": {"state": "release", "height": 0.05},
         "run": {"duration": 1.0, "threads": 1},
-        "record": {"interval": 1e-3, "series": [], "summary": ["collisions"]},
+        "record": {"interval": 1e-3, "series": series, "summary": ["collisions"]},
     })
     dt = colsim.model.build_model(base).dt[0]
     return base.with_value("run.duration", round(steps * dt / 1e-3) * 1e-3)
@@ -42,7 +42,7 @@ def one_launch(scene: colsim.Scene, device: str) -> float:
     launcher = ChunkLauncher(model, features, device)
     launcher.load()
     state = State.from_arrays(0, initial_state_arrays(model, features, initial_arrays(model, features.history_size)), features, device)
-    buffer = launcher.series_buffer(1)
+    buffer = launcher.series_buffer(model.sample_count)  # every sample in the one launch
     start = time.perf_counter()
     launcher.advance(state, model.sample_count, buffer)
     state.acc.numpy()
@@ -54,9 +54,11 @@ def main() -> None:
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "launch_overhead.json")
+    parser.add_argument("--series", nargs="*", default=[], help="series to record every 1 ms (default none)")
+    parser.add_argument("--out", type=Path, help="JSON record (default bench/results/launch_overhead[_series].json)")
     args = parser.parse_args()
-    scene = scene_for(args.steps)
+    args.out = args.out or ROOT / "bench" / "results" / ("launch_overhead_series.json" if args.series else "launch_overhead.json")
+    scene = scene_for(args.steps, args.series)
     colsim.simulate(scene, device=args.device)  # compile and warm up
     chunked, launches = [], 0
     for _ in range(args.repeat):
@@ -67,7 +69,7 @@ def main() -> None:
     steps = result.info.steps_done
     report = {
         "date": time.strftime("%Y-%m-%d %H:%M:%S"), "device": result.info.device, "card": result.info.card, "steps": steps,
-        "launches": launches, "chunked_wall_s": float(np.median(chunked)), "single_launch_wall_s": float(np.median(single)),
+        "series": args.series, "launches": launches, "chunked_wall_s": float(np.median(chunked)), "single_launch_wall_s": float(np.median(single)),
     }
     report["launch_fraction"] = max(0.0, 1.0 - report["single_launch_wall_s"] / report["chunked_wall_s"])
     print(f"{result.info.card}: N = 1, {steps:.0f} steps in {launches} launches: {report['chunked_wall_s'] * 1e3:.2f} ms; "

@@ -1,10 +1,13 @@
 """Issue 7, bar 6: columns that have come to rest stop costing compute.
 
 A single-tap sweep over N = 1 … 50 (a/d = 0.5, f = 10 Hz, e = 0.92, 5 s) run twice: with
-``run.stop_at_rest = "auto"`` (nothing recorded needs the motion after rest, so resting columns
-are frozen) and ``"never"``.  Prints both wall times, their ratio, how many columns froze, and
-whether the summaries agree.  With Walton–Braun's undamped K₂ oscillations the longer columns
-never come to rest (SPEC §5); ``--law spring_dashpot`` damps them, so every column stops.
+``run.stop_at_rest = "always"`` (resting columns frozen) and ``"never"``.  Prints both wall
+times, their ratio, how many columns froze, whether the summaries agree, and whether ``"auto"``
+(the default) would freeze them — it does only for laws that declare ``rests``.  With
+Walton–Braun's undamped K₂ oscillations the longer columns never come to rest (SPEC §5), and
+with the reload rule ``hold`` columns that look at rest part contacts again later (so freezing
+them loses collisions, and ``auto`` does not); ``--law spring_dashpot`` damps every oscillation,
+so almost every column stops and freezing changes no summary.
 
     python bench/rest_savings.py [--threads 0] [--law walton_braun|spring_dashpot] [--reload follow|hold] [--out FILE.json]
 """
@@ -19,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import colsim
+from colsim.model import build_model
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARIES = ["stopping_time", "stopping_time_combined", "collision_plateau_time", "collisions", "max_overlap", "rest_time"]
@@ -51,7 +55,7 @@ def main() -> None:
     if args.law == "spring_dashpot":
         colsim.load_plugin(ROOT / "examples" / "custom_law_spring_dashpot.py")
     walls, results = {}, {}
-    for mode in ("auto", "never"):
+    for mode in ("always", "never"):
         scene = scene_for(mode, args.reload, args.duration, args.law)
         colsim.simulate(scene.with_value("run.duration", 0.01), device="cpu", threads=args.threads)
         best = np.inf
@@ -59,14 +63,15 @@ def main() -> None:
             result = colsim.simulate(scene, device="cpu", threads=args.threads)
             best = min(best, result.info.wall_time)
         walls[mode], results[mode] = best, result
-    same = all(np.array_equal(results["auto"].summary[k], results["never"].summary[k], equal_nan=True) for k in SUMMARIES if k != "rest_time")
-    rested = int(np.isfinite(results["auto"].summary["rest_time"]).sum())
-    report = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "card": results["auto"].info.card, "threads": results["auto"].info.threads,
-              "law": args.law, "reload": args.reload, "duration_s": args.duration, "wall_frozen_s": walls["auto"], "wall_full_s": walls["never"],
-              "ratio": walls["auto"] / walls["never"], "columns_frozen": rested, "summaries_identical": bool(same)}
+    same = all(np.array_equal(results["always"].summary[k], results["never"].summary[k], equal_nan=True) for k in SUMMARIES if k != "rest_time")
+    rested = int(np.isfinite(results["always"].summary["rest_time"]).sum())
+    auto = build_model(scene_for("auto", args.reload, args.duration, args.law)).features().rest
+    report = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "card": results["always"].info.card, "threads": results["always"].info.threads,
+              "law": args.law, "reload": args.reload, "duration_s": args.duration, "wall_frozen_s": walls["always"], "wall_full_s": walls["never"],
+              "ratio": walls["always"] / walls["never"], "columns_frozen": rested, "summaries_identical": bool(same), "auto_freezes": bool(auto)}
     print(f"{report['card']}, {report['threads']} threads, {args.law} (reload={args.reload}): N = 1…50, one tap, {args.duration} s: "
-          f"{walls['auto']:.2f} s with resting columns frozen ({rested} of 50 froze), {walls['never']:.2f} s without: "
-          f"{100 * report['ratio']:.0f}%; summaries identical: {same}")
+          f"{walls['always']:.2f} s with resting columns frozen ({rested} of 50 froze), {walls['never']:.2f} s without: "
+          f"{100 * report['ratio']:.0f}%; summaries identical: {same}; the default 'auto' freezes: {auto}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
 

@@ -118,6 +118,13 @@ class ContactLaw:
         elastic: the law dissipates nothing (energy must be conserved up to integrator error).
         attractive: the law may return a negative (pulling) force; otherwise a negative force
             found at a sample freezes the column and flags it (``force_negative``).
+        rests: small oscillations about a resting state are damped, so a column that looks at
+            rest (KE ≤ 1e-5 KE_max and no separation for ``run.rest_window``) stays at rest and
+            freezing it changes no summary.  ``run.stop_at_rest = "auto"`` freezes resting
+            columns only when every law of the scene says so.  Walton–Braun does not: its
+            unloading branch K₂ is elastic, so energy left in a resting column keeps moving
+            between contacts and can part one again seconds later (a late separation that
+            freezing would miss).
         substeps_default: steps per shortest contact half-period when a scene sets neither
             ``run.substeps`` nor ``run.dt`` — the choice ``colsim accuracy`` measured for the law
             (None: :data:`colsim.scene_fields.SUBSTEPS_DEFAULT`).
@@ -142,6 +149,7 @@ class ContactLaw:
     impact: Callable[[LawValues, ContactGeometry, np.ndarray], ImpactTheory] | None = None
     elastic: bool = False
     attractive: bool = False
+    rests: bool = False
     substeps_default: float | None = None
     reference: str = ""
     source: str = field(default="", compare=False)

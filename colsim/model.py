@@ -137,11 +137,13 @@ class Model:
 
 def freezes_at_rest(scene: Scene, series: tuple[str, ...]) -> bool:
     """Whether columns that have come to rest are frozen (``run.stop_at_rest``): 'auto' does so
-    when nothing recorded needs the motion after rest."""
+    when nothing recorded needs the motion after rest and every law of the scene damps the
+    oscillations of a resting column (:attr:`ContactLaw.rests`), so that freezing changes nothing."""
     mode = scene.run.stop_at_rest
     if mode != "auto":
         return mode == "always"
-    return not series and not scene.record.poincare and "mass_center_std" not in scene.record.summary
+    nothing_after_rest = not series and not scene.record.poincare and "mass_center_std" not in scene.record.summary
+    return nothing_after_rest and all(law.rests for law in scene.laws())
 
 
 def build_model(scene: Scene) -> Model:

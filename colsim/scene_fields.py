@@ -49,8 +49,11 @@ SECTION_FIELDS: dict[str, tuple[Field, ...]] = {
         Field("integrator", "str", "leapfrog", "", "time integrator", choices=INTEGRATORS),
         Field("allow_unstable", "bool", False, "", "run even if dt exceeds the leap-frog stability limit"),
         Field("stop_at_rest", "str", "auto", "", "freeze a column once it has come to rest after its last tap, so it costs nothing more "
-              "('auto': when nothing recorded needs the motion after rest, i.e. no series or Poincaré samples)", choices=("auto", "always", "never")),
-        Field("rest_window", "float", 0.2, "s", "a column is at rest when its KE has stayed ≤ 1e-5 KE_max this long after its last tap",
+              "('auto': when nothing recorded needs the motion after rest — no series or Poincaré samples — and every law damps a resting "
+              "column's oscillations, so freezing changes no summary; 'always': also for laws that do not, e.g. Walton–Braun, "
+              "accepting that a late separation is missed)", choices=("auto", "always", "never")),
+        Field("rest_window", "float", 0.5, "s", "a column is at rest when its KE has stayed ≤ 1e-5 KE_max, with no separation, this long after "
+              "its last tap (0.2 s froze a 38-sphere Walton–Braun column 2 ms before one more separation)",
               minimum=0.0, min_inclusive=False),
         Field("threads", "int", 0, "-", "CPU threads, each advancing its own share of the columns (0: every core)", minimum=0, maximum=4096),
         Field("kernel", "str", "auto", "", "'thread': one GPU/CPU thread per column; 'lanes': one block of threads per column, one per sphere "

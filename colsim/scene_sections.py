@@ -134,7 +134,7 @@ class Run(_Section):
     integrator: str = "leapfrog"
     allow_unstable: bool = False
     stop_at_rest: str = "auto"
-    rest_window: float = 0.2
+    rest_window: float = 0.5
     threads: int = 0
     kernel: str = "auto"
 

@@ -72,6 +72,7 @@ LAW = colsim.ContactLaw(
     half_period=half_period,
     restitution=restitution,
     attractive=True,  # the unclipped dashpot pulls briefly at the end of a contact
+    rests=True,  # the dashpot damps every oscillation: a column that looks at rest stays at rest (run.stop_at_rest = "auto" freezes it)
     reference="P. A. Cundall and O. D. L. Strack, Géotechnique 29, 47 (1979)",
 )
 

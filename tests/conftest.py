@@ -27,3 +27,12 @@ def scene(**sections) -> colsim.Scene:
 
 def sphere_mass(diameter: float, density: float) -> float:
     return density * np.pi * diameter**3 / 6.0
+
+
+@pytest.fixture
+def spring_dashpot() -> colsim.ContactLaw:
+    """The example plugin's damped linear spring (``examples/custom_law_spring_dashpot.py``), loaded."""
+    from pathlib import Path
+
+    colsim.load_plugin(Path(__file__).resolve().parents[1] / "examples" / "custom_law_spring_dashpot.py")
+    return colsim.get_law("spring_dashpot")

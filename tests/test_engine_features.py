@@ -61,9 +61,43 @@ def test_float32_resolves_resting_overlaps(state):
     np.testing.assert_allclose(o32, o64, rtol=0.01)
 
 
-def test_columns_at_rest_stop_costing_and_keep_their_summaries():
+def test_a_long_walton_braun_column_is_not_frozen_before_its_last_separation():
+    """Regression (bench/rest_savings.py): with a 0.2 s window the 38-sphere column of a single
+    tap (a/d = 0.5, e = 0.92) looked at rest at 0.867 s and separated once more at 0.869 s, so
+    freezing it lost a collision.  With the default window its summaries are those of a full run.
+    Walton–Braun does not declare ``rests``, so only ``"always"`` freezes its columns."""
+    base = scene(column={"particles": 38}, contact={"k1": 2.8e5, "restitution": 0.92},
+                 floor={"motion": "taps", "amplitude": 0.5, "frequency": 10.0, "taps": 1},
+                 run={"duration": 2.0, "stop_at_rest": "always"}, record={"series": [], "summary": ["collision_plateau_time", "collisions", "stopping_time", "rest_time"]})
+    frozen = colsim.simulate(base, device="cpu")
+    full = colsim.simulate(base.with_value("run.stop_at_rest", "never"), device="cpu")
+    assert frozen.summary["collisions"][0] == full.summary["collisions"][0]
+    assert frozen.summary["collision_plateau_time"][0] == full.summary["collision_plateau_time"][0] > 0.868
+    early = colsim.simulate(base.with_value("run.rest_window", 0.2), device="cpu")
+    assert early.summary["collisions"][0] == full.summary["collisions"][0] - 1  # the 0.2 s window's mistake, still there
+    assert np.isnan(colsim.simulate(base.with_value("run.stop_at_rest", "auto"), device="cpu").summary["rest_time"][0])
+
+
+def test_auto_freezes_only_for_laws_that_damp_a_resting_column(spring_dashpot):
+    """Walton–Braun's K₂ branch is elastic: with the reload rule ``hold`` single-tap columns that
+    look at rest part contacts again seconds later, so ``"auto"`` leaves them running (and
+    ``"always"``, told to, loses those collisions).  A damped law declares ``rests``."""
+    sections = dict(floor={"motion": "taps", "amplitude": 0.5, "frequency": 10.0, "taps": 1},
+                    run={"duration": 3.0, "rest_window": 0.05}, record={"series": [], "summary": ["collisions", "rest_time"]},
+                    sweep={"column.particles": list(range(2, 13))})
+    hold = scene(contact={"restitution": 0.92, "reload": "hold"}, **sections)
+    assert not build_model(hold).features().rest
+    assert build_model(hold.with_value("run.stop_at_rest", "always")).features().rest
+    full = colsim.simulate(hold.with_value("run.stop_at_rest", "never"), device="cpu")
+    forced = colsim.simulate(hold.with_value("run.stop_at_rest", "always"), device="cpu")
+    assert np.any(forced.summary["collisions"] < full.summary["collisions"])
+    damped = scene(contact={"law": "spring_dashpot", "restitution": 0.92}, **sections)
+    assert build_model(damped).features().rest
+
+
+def test_columns_at_rest_stop_costing_and_keep_their_summaries(spring_dashpot):
     """run.stop_at_rest freezes a column once at rest; its summaries are those of a full run."""
-    base = scene(contact={"restitution": 0.8}, floor={"motion": "taps", "amplitude": 0.5, "frequency": 10.0, "taps": 1},
+    base = scene(contact={"law": "spring_dashpot", "restitution": 0.8}, floor={"motion": "taps", "amplitude": 0.5, "frequency": 10.0, "taps": 1},
                  run={"duration": 2.0}, record={"series": [], "summary": ["stopping_time", "collision_plateau_time", "collisions",
                                                                           "max_overlap", "rest_time", "kinetic_energy_max"]},
                  sweep={"column.particles": [1, 4]})
@@ -72,9 +106,10 @@ def test_columns_at_rest_stop_costing_and_keep_their_summaries():
     full = colsim.simulate(base.with_value("run.stop_at_rest", "never"), device="cpu")
     rest = frozen.summary["rest_time"]
     assert np.all(np.isfinite(rest)) and np.all(rest < 1.9)
-    # rest_window (0.2 s) after both the stopping time and the last separation
+    # rest_window (0.5 s) after both the stopping time and the last separation
     quiet = np.maximum(frozen.summary["stopping_time"], frozen.summary["collision_plateau_time"])
-    np.testing.assert_allclose(rest, quiet + 0.2, atol=2e-3)
+    np.testing.assert_allclose(rest, quiet + base.run.rest_window, atol=2e-3)
+    assert base.run.rest_window == 0.5
     for name in ("stopping_time", "collision_plateau_time", "collisions", "max_overlap", "kinetic_energy_max"):
         np.testing.assert_array_equal(frozen.summary[name], full.summary[name], err_msg=name)
     assert np.all(np.isnan(full.summary["rest_time"]))

@@ -26,6 +26,7 @@ FAULTS = [
     ("half_period_long.py", {"time_step"}),
     ("history_kept.py", {"history_reset"}),
     ("neighbour_dependent.py", {"sweep_independent"}),
+    ("rests_claimed.py", {"rests"}),
 ]
 """Broken plugins and exactly the checks each must fail."""
 
@@ -45,6 +46,7 @@ def test_sane_laws_pass_every_check(name):
     declares = law.restitution is not None or law.impact is not None
     assert report.check("restitution").passed is (True if declares else None), "checked exactly where the law declares a restitution"
     assert "bitwise equal" in report.check("sweep_independent").detail
+    assert report.check("rests").passed is (True if law.rests else None), "checked exactly where the law declares rests"
 
 
 @pytest.mark.parametrize("plugin, faults", FAULTS, ids=[f for f, _ in FAULTS])

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..lawcall import evaluate_force
 from .report import LawCheck
-from .runs import Collision, SweepRuns, binary_collision, sweep_runs
+from .runs import REST_SUMMARIES, Collision, SweepRuns, binary_collision, rest_runs, sweep_runs
 from .subject import KINDS, LawUnderTest
 
 __all__ = ["Probe", "CHECKS", "RESTITUTION_FLOOR", "ENERGY_GAIN_MAX", "FLOAT32_TOLERANCE", "CONTINUITY_RATIO"]
@@ -242,6 +242,22 @@ def _sweep_independent(probe: Probe) -> LawCheck:
     return _outcome("sweep_independent", True, f"{where}: every series, summary and the final state bitwise equal")
 
 
+def _rests(probe: Probe) -> LawCheck:
+    if not probe.subject.law.rests:
+        return _outcome("rests", None, "the law does not declare rests = True: run.stop_at_rest = 'auto' never freezes its columns")
+    runs = rest_runs(probe.subject)
+    frozen, full = runs.frozen, runs.full
+    rested = int(np.isfinite(frozen.summary["rest_time"]).sum())
+    where = f"single-tap columns of N = 2 … 12, 3 s, rest window {runs.window:g} s"
+    if rested == 0:
+        return _outcome("rests", False, f"{where}: no column came to rest, although the law declares rests = True")
+    different = [k for k in REST_SUMMARIES if not np.array_equal(frozen.summary[k], full.summary[k], equal_nan=True)]
+    if different:
+        return _outcome("rests", False, f"{where}: freezing the resting columns changed {', '.join(different)} "
+                                         f"(a column parted again after it looked at rest): the law should not declare rests = True")
+    return _outcome("rests", True, f"{where}: {rested} of 11 came to rest; frozen and full runs give the same {', '.join(REST_SUMMARIES)}")
+
+
 CHECKS: dict[str, tuple[str, Callable[[Probe], LawCheck]]] = {
     "zero_force_apart": ("zero force at zero and negative overlap", _zero_force_apart),
     "force_continuous": ("force continuous in overlap on the loading branch", _force_continuous),
@@ -251,6 +267,7 @@ CHECKS: dict[str, tuple[str, Callable[[Probe], LawCheck]]] = {
     "history_reset": ("history resets on separation", _history_reset),
     "float32": ("float32 agrees with float64", _float32),
     "sweep_independent": ("a column's results do not depend on its neighbours in a sweep", _sweep_independent),
+    "rests": ("a law declaring rests = True keeps a resting column at rest", _rests),
 }
 """Every check by name: (what a sane law does, the function that checks it)."""
 

@@ -143,3 +143,34 @@ def sweep_runs(subject: LawUnderTest) -> SweepRuns:
     described = "; ".join(format_values(other) for other in others if other)
     return SweepRuns(alone=alone, crowd=crowd, neighbours=described or "the law has no parameters: other d and a/d only")
 
+
+
+@dataclass(frozen=True)
+class RestRuns:
+    """Single-tap columns of N = 2 … 12 run with resting columns frozen and run to the end.
+
+    Attributes:
+        frozen: the run with ``run.stop_at_rest = "always"`` and a short rest window.
+        full: the same scene with ``"never"``.
+        window: the rest window used [s].
+    """
+
+    frozen: Result
+    full: Result
+    window: float
+
+
+REST_SUMMARIES = ("collisions", "collision_plateau_time", "stopping_time", "max_overlap")
+"""What freezing a resting column must not change."""
+
+
+def rest_runs(subject: LawUnderTest, *, window: float = 0.05, duration: float = 3.0) -> RestRuns:
+    """Tap columns of N = 2 … 12 once (a/d = 0.5, f = 10 Hz) and run them ``duration`` seconds,
+    frozen at rest after a ``window`` a tenth of the default (so that a late separation, which
+    an undamped unloading branch allows, is more likely to fall after the freeze), and in full."""
+    sections = dict(floor={"motion": "taps", "amplitude": 0.5, "frequency": 10.0, "taps": 1}, gravity={"g": 9.81},
+                    record={"interval": 1e-3, "series": [], "summary": [*REST_SUMMARIES, "rest_time", *FLAGS]},
+                    sweep={"column.particles": list(range(2, 13))})
+    runs = {mode: simulate(subject.scene(run={"duration": duration, "stop_at_rest": mode, "rest_window": window}, **sections), device=subject.device)
+            for mode in ("always", "never")}
+    return RestRuns(frozen=runs["always"], full=runs["never"], window=window)
