@@ -13,6 +13,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import warp as wp
 
 from .features import KernelFeatures
 from .launch import ChunkLauncher
@@ -76,6 +77,8 @@ class ColumnShards:
             for future in [self._pool.submit(launcher.advance, state, end, buffer) for launcher, state, buffer in jobs]:
                 future.result()
         if not self.features.series:
+            for launcher in self.launchers:  # CUDA launches are asynchronous: the chunk is done when its device is
+                wp.synchronize_device(launcher.device)
             return None
         return self._gather([buffer.numpy() for buffer in self._buffers])
 
