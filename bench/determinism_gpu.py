@@ -144,6 +144,9 @@ def main(argv: Sequence[str] | None = None) -> dict:
 
     wp.init()
     here = [args.devices[1]] if args.save else [args.devices[0]] if args.saved else list(args.devices)
+    saved = np.load(args.saved) if args.saved else None
+    if saved is not None and "amplitudes" in saved:  # run the saved file's scene here, whatever the command line says
+        args.amplitudes, args.duration, args.interval = saved["amplitudes"].tolist(), float(saved["duration"]), float(saved["interval"])
     for device in here:
         if device.startswith("cuda") and wp.get_cuda_device_count() == 0:
             sys.exit(f"determinism_gpu: {device} is not available here (run on a CUDA machine, or pass --devices cpu cpu)")
@@ -152,12 +155,15 @@ def main(argv: Sequence[str] | None = None) -> dict:
     if args.save:
         args.save.parent.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(args.save, time=results[0].time, card=results[0].info.card, wall=results[0].info.wall_time,
+                            amplitudes=np.asarray(args.amplitudes), duration=args.duration, interval=args.interval,
                             nonfinite=results[0].summary["nonfinite"], **{f"series_{k}": v for k, v in results[0].series.items()})
         print(f"wrote {args.save} ({results[0].info.card})")
         return {}
-    if args.saved:
-        saved = np.load(args.saved)
+    if saved is not None:
         second = {name: saved[f"series_{name}"] for name in SERIES}
+        if second[SERIES[0]].shape != results[0].series[SERIES[0]].shape:
+            sys.exit(f"determinism_gpu: {args.saved} holds series of shape {second[SERIES[0]].shape}, this run {results[0].series[SERIES[0]].shape}: "
+                     "pass the --amplitudes, --duration and --interval it was saved with")
         cards = [results[0].info.card, str(saved["card"])]
         walls = [results[0].info.wall_time, float(saved["wall"])]
         nonfinite = [results[0].summary["nonfinite"].tolist(), saved["nonfinite"].tolist()]

@@ -13,6 +13,9 @@ if [ "$stage" = 1 ]; then
   timeout 240 python bench/gpu_visit.py --out "$out" 2>&1 | grep -v "^Module "
   timeout 60 python bench/determinism_gpu.py --save "$out/determinism_gpu.npz" --amplitudes 0.25 0.5 0.75 1.0 --duration 2 2>&1 | tail -3
   timeout 200 python bench/lanes_gpu.py --out "$out/lanes2" 2>&1 | grep -v "^Module "
+elif [ "$stage" = 1b ]; then  # stage 1 less determinism, with the full 100-tap lanes sweep
+  timeout 200 python bench/gpu_visit.py --out "$out" 2>&1 | grep -v "^Module "
+  timeout 300 python bench/lanes_gpu.py --out "$out/lanes100" --taps 100 2>&1 | grep -v "^Module "
 else
   timeout 300 python -m colsim bench --suite full --device cuda -o "$out/gpu-full.json" --notes "device session" 2>&1 | grep -v "^Module " | tail -60
   timeout 250 python bench/lanes_gpu.py --out "$out/lanes100" --taps 100 2>&1 | grep -v "^Module "
