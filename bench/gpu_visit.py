@@ -31,15 +31,22 @@ def run_scene(path: str, duration: float | None, device: str) -> dict[str, np.nd
     if duration is not None:
         scene = scene.with_value("run.duration", duration)
     result = colsim.simulate(scene, device=device, precision="float64")
-    arrays = {f"series/{k}": v for k, v in result.series.items()}
+    arrays = {"time": result.time, **{f"series/{k}": v for k, v in result.series.items()}}
     arrays.update({f"summary/{k}": v for k, v in result.summary.items()})
     return arrays
 
 
-def compare(cpu: dict[str, np.ndarray], gpu: dict[str, np.ndarray]) -> dict[str, float]:
-    """Largest difference of each kind relative to the largest magnitude of the quantity."""
-    out = {"series_max_rel_diff": 0.0, "summary_max_rel_diff": 0.0}
+def compare(cpu: dict[str, np.ndarray], gpu: dict[str, np.ndarray], *, window: float = 0.1, tolerance: float = 1e-9) -> dict[str, float]:
+    """Largest difference of each kind relative to the largest magnitude of the quantity: over the
+    whole run, over the first ``window`` seconds [s], and the first time [s] a series differs by
+    more than ``tolerance`` (relative) — the dynamics of a tapped column are chaotic, so rounding
+    differences grow, and the whole-run difference measures the chaos, not the agreement."""
+    time = cpu["time"]
+    early = time <= window
+    out = {"series_max_rel_diff": 0.0, "summary_max_rel_diff": 0.0, "series_max_rel_diff_window": 0.0, "first_time_above_tolerance": float("inf")}
     for key, a in cpu.items():
+        if key == "time":
+            continue
         b = gpu[key]
         ok = np.isfinite(a) & np.isfinite(b)
         if not ok.any():
@@ -47,6 +54,12 @@ def compare(cpu: dict[str, np.ndarray], gpu: dict[str, np.ndarray]) -> dict[str,
         scale = np.max(np.abs(a[ok])) or 1.0
         kind = "series_max_rel_diff" if key.startswith("series/") else "summary_max_rel_diff"
         out[kind] = max(out[kind], float(np.max(np.abs(a[ok] - b[ok])) / scale))
+        if key.startswith("series/"):
+            diff = np.where(ok, np.abs(a - b), 0.0) / scale  # (column, sample)
+            out["series_max_rel_diff_window"] = max(out["series_max_rel_diff_window"], float(diff[:, early].max()))
+            above = np.nonzero(diff.max(axis=0) > tolerance)[0]
+            if above.size:
+                out["first_time_above_tolerance"] = min(out["first_time_above_tolerance"], float(time[above[0]]))
     return out
 
 
@@ -92,16 +105,24 @@ def main() -> None:
     parser.add_argument("--out", default="/tmp/out")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--compare", help="folder of a GPU visit's files: compare them with CPU runs here")
+    parser.add_argument("--json", help="with --compare: write the comparison as JSON")
     args = parser.parse_args()
     wp.init()
     if args.compare:
         folder = Path(args.compare)
-        print(f"{'scene':32s} {'series rel diff':>16s} {'summary rel diff':>17s}")
+        print(f"{'scene':32s} {'first 0.1 s':>12s} {'whole run':>10s} {'summaries':>10s} {'> 1e-9 from [s]':>16s}")
+        rows = {}
         for i, (path, duration) in enumerate(SCENES):
             saved = np.load(folder / "gpu_scenes.npz")
             gpu = {key.split(":", 1)[1]: saved[key] for key in saved.files if key.startswith(f"{i}:")}
-            row = compare(run_scene(path, duration, "cpu"), gpu)
-            print(f"{path:32s} {row['series_max_rel_diff']:16.3e} {row['summary_max_rel_diff']:17.3e}")
+            cpu = run_scene(path, duration, "cpu")
+            gpu.setdefault("time", cpu["time"])
+            rows[path] = row = compare(cpu, gpu)
+            print(f"{path:32s} {row['series_max_rel_diff_window']:12.3e} {row['series_max_rel_diff']:10.3e} {row['summary_max_rel_diff']:10.3e} "
+                  f"{row['first_time_above_tolerance']:16.4g}")
+        if args.json:
+            Path(args.json).write_text(json.dumps({"cards": ["cpu", str(json.loads((folder / 'gpu_visit.json').read_text()).get('card', '?'))],
+                                                   "precision": "float64", "scenes": rows}, indent=1) + "\n", encoding="utf-8")
         return
     card = wp.get_device("cuda:0").name
     rows = {"card": card, "date": time.strftime("%Y-%m-%d %H:%M:%S"), "warp": wp.__version__, "throughput": []}
