@@ -15,7 +15,9 @@ import numpy as np
 
 from .linear_fit import LinearFit, fit_line
 
-__all__ = ["DISSERTATION_WAVE", "pairwise_speeds", "chain_speed", "middle_half", "upper_half", "front_speed", "mean_pairwise_speed", "mid_chain", "contact_is_leading", "strength_exponent", "hertz_stiffness", "equivalent_stiffness", "linear_chain_speed", "EquivalentStiffness", "equivalent_stiffness_report"]
+__all__ = ["DISSERTATION_WAVE", "pairwise_speeds", "chain_speed", "middle_half", "upper_half", "front_speed", "mean_pairwise_speed",
+           "mid_chain", "contact_is_leading", "strength_exponent", "hertz_stiffness", "equivalent_stiffness", "linear_chain_speed",
+           "EquivalentStiffness", "equivalent_stiffness_report"]
 
 DISSERTATION_WAVE = {"speed": 93.35, "particles": 40, "diameter": 0.008, "mass": 0.002, "theory": 94.66, "strength": 0.5,
                      "k_hertz": 6.9716e9, "k1_equivalent": 1.972e7, "speed_equivalent": 794.0, "speed_falcon": (557.0, 628.0)}
