@@ -38,6 +38,12 @@ def test_laws_lists_builtins_and_a_plugin(capsys):
     assert rows["contact.stiffness"] == ["N/m", "280000", "a"]
     assert rows["contact.youngs_modulus"] == ["Pa", "2e+11", "a"]
     assert "'follow'" in out and "one of 'follow', 'hold'" in out
+    titles = [(line.split(" — ")[0], k) for k, line in enumerate(out.splitlines()) if " — " in line and not line.startswith(" ")]
+    lines = out.splitlines()
+    blocks = {name: "\n".join(lines[k:(titles[i + 1][1] if i + 1 < len(titles) else len(lines))]) for i, (name, k) in enumerate(titles)}
+    assert "declares: elastic" in blocks["hertz"]
+    assert "rests: run.stop_at_rest = 'auto' freezes its resting columns" in blocks["spring_dashpot"]
+    assert "declares" not in blocks["walton_braun"]  # K₂ is elastic: it does not rest
 
 
 def test_show_resolves_the_scene_before_running(tmp_path, capsys):

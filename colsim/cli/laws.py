@@ -46,6 +46,10 @@ def _law_table(law: ContactLaw, kind: str) -> Table:
     caption = [f"{kind}: {law.source}", f"history slots per contact: {law.history_size}"]
     if extras:
         caption.append(f"provides: {', '.join(extras)}")
+    declares = [text for text, present in (("elastic", law.elastic), ("may pull (attractive)", law.attractive),
+                                           ("rests: run.stop_at_rest = 'auto' freezes its resting columns", law.rests)) if present]
+    if declares:
+        caption.append(f"declares: {'; '.join(declares)}")
     if law.reference:
         caption.append(f"reference: {law.reference}")
     table = Table(box=box.SIMPLE_HEAD, title=Text(f"{law.name} — {law.description}", style="bold"), title_justify="left",
