@@ -66,12 +66,16 @@ def main() -> None:
     same = all(np.array_equal(results["always"].summary[k], results["never"].summary[k], equal_nan=True) for k in SUMMARIES if k != "rest_time")
     rested = int(np.isfinite(results["always"].summary["rest_time"]).sum())
     auto = build_model(scene_for("auto", args.reload, args.duration, args.law)).features().rest
+    # the work the frozen run did, free of timing noise: particle-steps up to each column's rest time
+    model = results["always"].info.model
+    until = np.fmin(np.nan_to_num(results["always"].summary["rest_time"], nan=args.duration), args.duration)
+    work = float(np.sum(model.particle_count * until / model.dt) / np.sum(model.particle_count * args.duration / model.dt))
     report = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "card": results["always"].info.card, "threads": results["always"].info.threads,
               "law": args.law, "reload": args.reload, "duration_s": args.duration, "wall_frozen_s": walls["always"], "wall_full_s": walls["never"],
-              "ratio": walls["always"] / walls["never"], "columns_frozen": rested, "summaries_identical": bool(same), "auto_freezes": bool(auto)}
+              "ratio": walls["always"] / walls["never"], "columns_frozen": rested, "summaries_identical": bool(same), "auto_freezes": bool(auto), "work_ratio": work}
     print(f"{report['card']}, {report['threads']} threads, {args.law} (reload={args.reload}): N = 1…50, one tap, {args.duration} s: "
           f"{walls['always']:.2f} s with resting columns frozen ({rested} of 50 froze), {walls['never']:.2f} s without: "
-          f"{100 * report['ratio']:.0f}%; summaries identical: {same}; the default 'auto' freezes: {auto}")
+          f"{100 * report['ratio']:.0f}% (particle-steps done: {100 * work:.0f}%); summaries identical: {same}; the default 'auto' freezes: {auto}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
 
