@@ -11,21 +11,18 @@ peak force of each contact along the chain) are written beside the results file.
 from __future__ import annotations
 
 import argparse
-import json
 import re
-import sys
 from dataclasses import replace
 
-from rich.console import Group
 from rich.text import Text
 
 from ..analysis.drop import drop_report
 from ..errors import SceneError
 from ..shorttime import DROP_SCENE, drop_scene
-from ..ui import RunSummary, make_console, render_run_footer, show
 from ..ui.drop import render_drop_report
-from .common import add_scene_options, output_path, scene_from_args, write_plots
-from .run import EXIT_INTERRUPTED, provenance, simulate_with_views
+from .common import add_scene_options, scene_from_args, write_plots
+from .run import EXIT_INTERRUPTED
+from .study import finish_study, run_study
 
 __all__ = ["register", "drop", "parse_sizes", "DROP_PLOTS"]
 
@@ -73,24 +70,12 @@ def drop(args: argparse.Namespace) -> int:
     if args.device is not None:
         scene = replace(scene, run=replace(scene.run, device=args.device))
     scene = drop_scene(scene, particles=parse_sizes(args.particles) if args.particles else (), gravity=args.gravity)
-    output = output_path(args.output or f"{scene.name}.h5", option="--output")
-    json_path = output_path(args.json, option="--json") if args.json else None
-    header = None if args.quiet else _header(scene, origin)
-    result = simulate_with_views(scene, output=output, attrs=provenance(args, origin), header=header)
-    if not result.complete:
-        print(f"colsim drop: interrupted at t = {result.stopped_at:.4g} s; {output} holds what was computed", file=sys.stderr)
+    run = run_study(args, scene, origin, _header(scene, origin), "drop")
+    if run is None:
         return EXIT_INTERRUPTED
-    report = drop_report(result.info.model, result.summary, time_end=result.stopped_at)
-    plots = [] if args.no_plots else write_plots(output, DROP_PLOTS)
-    if json_path is not None:
-        json_path.write_text(json.dumps({"scene": scene.name, "output": str(output), **report.to_json()}, indent=2) + "\n", encoding="utf-8")
-    if args.quiet:
-        print("\n".join(str(p) for p in (output, *plots, *([json_path] if json_path else []))))
-        return 0
-    extra = tuple(("figure", str(p)) for p in plots) + ((("json", str(json_path)),) if json_path else ())
-    show(make_console(sys.stdout), Group(render_drop_report(report), Text(""),
-                                         render_run_footer(RunSummary.from_result(result, output=str(output)), extra=extra)))
-    return 0
+    report = drop_report(run.result.info.model, run.result.summary, time_end=run.result.stopped_at)
+    plots = [] if args.no_plots else write_plots(run.output, DROP_PLOTS)
+    return finish_study(args, run, report.to_json(), plots, [render_drop_report(report), Text("")])
 
 
 def _header(scene, origin: str) -> str:

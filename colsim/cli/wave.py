@@ -12,12 +12,9 @@ the tables as data; three figures are written beside the results file.
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from dataclasses import replace
 
 import numpy as np
-from rich.console import Group
 from rich.text import Text
 
 from ..analysis.wave import EquivalentStiffness, WaveReport, equivalent_stiffness_report, wave_report
@@ -27,11 +24,11 @@ from ..plugins import registry
 from ..result import Result
 from ..scene import Scene
 from ..shorttime import WAVE_SCENE, wave_scene
-from ..ui import RunSummary, make_console, render_run_footer, show
 from ..ui.wave import render_equivalent_stiffness, render_wave_report
-from .common import add_scene_options, output_path, scene_from_args, write_plots
+from .common import add_scene_options, scene_from_args, write_plots
 from .drop import parse_sizes
-from .run import EXIT_INTERRUPTED, provenance, simulate_with_views
+from .run import EXIT_INTERRUPTED
+from .study import finish_study, run_study
 
 __all__ = ["register", "wave", "WAVE_PLOTS"]
 
@@ -73,30 +70,18 @@ def wave(args: argparse.Namespace) -> int:
     spheres = _spheres(args.spheres, particles) if args.spheres else ()
     equivalent = _equivalent(plain, args.equivalent_k1) if args.equivalent_k1 is not None else None
     scene = wave_scene(scene, laws=args.law, strengths=args.strength, extra_k1=(equivalent.k1,) if equivalent else (), spheres=spheres)
-    output = output_path(args.output or f"{scene.name}.h5", option="--output")
-    json_path = output_path(args.json, option="--json") if args.json else None
-    header = None if args.quiet else _header(scene, origin)
-    result = simulate_with_views(scene, output=output, attrs=provenance(args, origin), header=header)
-    if not result.complete:
-        print(f"colsim wave: interrupted at t = {result.stopped_at:.4g} s; {output} holds what was computed", file=sys.stderr)
+    run = run_study(args, scene, origin, _header(scene, origin), "wave")
+    if run is None:
         return EXIT_INTERRUPTED
-    report = wave_report(result.info.model, result.summary)
-    plots = [] if args.no_plots else write_plots(output, WAVE_PLOTS)
-    measured = _equivalent_speed(result, report, equivalent)
-    if json_path is not None:
-        data = {"scene": scene.name, "output": str(output), **report.to_json(),
-                "equivalent_stiffness": None if equivalent is None else {**equivalent.__dict__, "measured_speed": measured}}
-        json_path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-    if args.quiet:
-        print("\n".join(str(p) for p in (output, *plots, *([json_path] if json_path else []))))
-        return 0
-    parts: list[object] = [render_wave_report(report), Text("")]
+    report = wave_report(run.result.info.model, run.result.summary)
+    plots = [] if args.no_plots else write_plots(run.output, WAVE_PLOTS)
+    measured = _equivalent_speed(run.result, report, equivalent)
+    data = {**report.to_json(),
+            "equivalent_stiffness": None if equivalent is None else {**equivalent.__dict__, "measured_speed": measured}}
+    tables: list[object] = [render_wave_report(report), Text("")]
     if equivalent is not None:
-        parts.extend((render_equivalent_stiffness(equivalent, measured), Text("")))
-    extra = tuple(("figure", str(p)) for p in plots) + ((("json", str(json_path)),) if json_path else ())
-    parts.append(render_run_footer(RunSummary.from_result(result, output=str(output)), extra=extra))
-    show(make_console(sys.stdout), Group(*parts))
-    return 0
+        tables.extend((render_equivalent_stiffness(equivalent, measured), Text("")))
+    return finish_study(args, run, data, plots, tables)
 
 
 def _spheres(text: str, particles: int) -> list[int]:
