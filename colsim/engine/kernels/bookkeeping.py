@@ -20,11 +20,10 @@ each, and cost as much as the step itself.  Here:
   adding the step's count at once equals adding 1 per separation.
 
 * :func:`make_step_sums` — the step's sums over spheres (the contacts' work, the momentum and
-  Σv² after the kick) formed sphere by sphere inside the force loop, as soon as a sphere's two
-  contact forces are known, instead of in a loop of their own after it.  The sums keep their order
-  (sphere 0 first) and every term is the same expression, so every bit is the same; but a running
-  sum is a chain of N dependent additions, and inside the force loop each addition waits behind a
-  contact's force evaluation instead of stalling the step.
+  Σv² after the kick) formed sphere by sphere inside the kick loop from the kick it has just
+  computed, instead of in a loop of their own (or in the force loop, which computed every
+  sphere's kick a second time).  The sums keep their order (sphere 0 first) and every term is the
+  same expression, so every bit is the same.
 
 The first two are only for columns whose particle loops are unrolled (:data:`.features.UNROLL_PARTICLES_MAX`);
 longer columns keep the plain loops.
@@ -120,24 +119,21 @@ def make_contact_flags(features: KernelFeatures):
 
 @functools.cache
 def make_step_sums(features: KernelFeatures):
-    """``step_sums(i, force_i, force_above, vel_i, vf, vmid_below, kick_per_force, gravity_kick, dt,
-    work, p, v2) -> (work, p, v2, vmid)``: sphere ``i``'s terms of the step's sums, added in.
+    """``step_sums(i, vel_i, kick, force_i, vf, vmid_below, dt, work, p, v2) -> (work, p, v2,
+    vmid)``: sphere ``i``'s terms of the step's sums, added in, from its velocity before the kick
+    ``vel_i`` [m/s] and the kick itself ``kick`` [m/s] (the kick loop's own value).
 
     ``work`` [J] gains the work of the contact below sphere ``i`` over the step, F_i·(v_mid,below −
     v_mid,i)·dt (``vf``, the floor's velocity [m/s], below sphere 0), v_mid = v + kick/2 the
-    velocity at mid-kick [m/s]; ``p`` [m/s] and ``v2`` [m²/s²] gain the velocity after the kick and
-    its square (energy work and the momentum peak only, each only where the features keep it).
+    velocity at mid-kick [m/s]; ``p`` [m/s] and ``v2`` [m²/s²] gain the velocity after the kick,
+    ``vel_i + kick`` (the kick loop's new velocity, the same operation), and its square (energy
+    work and the momentum peak only, each only where the features keep it).
     """
-    from .funcs import make_velocity_kick
-
     f64 = wp.float64
     ENERGY = "energy" in features.steps
     MOMENTUM = "momentum_peak" in features.steps
-    velocity_kick = make_velocity_kick(features.gravity)
 
-    def step_sums(i: int, force_i: Any, force_above: Any, vel_i: Any, vf: Any, vmid_below: Any, kick_per_force: Any, gravity_kick: Any,
-                  dt: f64, work: f64, p: f64, v2: f64):
-        kick = velocity_kick(force_i, force_above, kick_per_force, gravity_kick)
+    def step_sums(i: int, vel_i: Any, kick: Any, force_i: Any, vf: Any, vmid_below: Any, dt: f64, work: f64, p: f64, v2: f64):
         vmid = vel_i + type(vel_i)(0.5) * kick
         if wp.static(ENERGY):
             if i == 0:
@@ -150,5 +146,5 @@ def make_step_sums(features: KernelFeatures):
             v2 = v2 + f64(v_new) * f64(v_new)
         return work, p, v2, vmid
 
-    tag = f"{'energy' if ENERGY else 'no_energy'}_{'momentum' if MOMENTUM else 'no_momentum'}_{'g' if features.gravity else 'nog'}"
+    tag = f"{'energy' if ENERGY else 'no_energy'}_{'momentum' if MOMENTUM else 'no_momentum'}"
     return wp.func(step_sums, name=f"colsim_step_sums_{tag}")

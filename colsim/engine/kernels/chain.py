@@ -190,7 +190,7 @@ def _chain_forces(features: KernelFeatures, P: int):
         if base + wp.static(P) >= n:
             force_next = zero
         force[wp.static(P)] = force_next
-        return d0, f0, wp.vec3d()  # (no step sums: the thread layout's)
+        return d0, f0
 
     @wp.func
     def wave(c: int, lane: int, n: int, t: f64, force: FORCE, vel: VEL, threshold: f64, front_velocity: f64,
@@ -303,11 +303,12 @@ def _chain_motion(features: KernelFeatures, P: int):
 
     @wp.func
     def kick(lane: int, n: int, vel: VEL, force: FORCE, force_above: ABOVE, vf: real, f0: real, kick_per_force: real, gravity_kick: real,
-             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64], sums: wp.vec3d):
+             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64]):
         base = lane * wp.static(P)
         for k in range(wp.static(P)):
             if base + k < n:
                 vel[k] = vel[k] + velocity_kick(force[k], force[k + 1], kick_per_force, gravity_kick)
+        return wp.vec3d()  # (no step sums: the thread layout's)
 
     @wp.func
     def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real, p_max: wp.ref[f64], p_v2: wp.ref[f64], sums: wp.vec3d):

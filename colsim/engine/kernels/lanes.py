@@ -121,7 +121,7 @@ def _lanes_forces(features: KernelFeatures):
                     collisions = collisions + f64(1.0)
                     last_sep = t
                 touch = now
-        return d0, force, wp.vec3d()  # (no step sums: the thread layout's)
+        return d0, force
 
     return forces
 
@@ -208,9 +208,10 @@ def _lanes_motion(features: KernelFeatures):
 
     @wp.func
     def kick(lane: int, n: int, vel: VEL, force: FORCE, force_above: ABOVE, vf: real, f0: real, kick_per_force: real, gravity_kick: real,
-             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64], sums: wp.vec3d):
+             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64]):
         if lane < n:
             vel = vel + velocity_kick(force, force_above, kick_per_force, gravity_kick)
+        return wp.vec3d()  # (no step sums: the thread layout's)
 
     @wp.func
     def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real, p_max: wp.ref[f64], p_v2: wp.ref[f64], sums: wp.vec3d):

@@ -270,12 +270,9 @@ class Layout(NamedTuple):
         state_types: annotations of the eight state references.
         forces(lane, n, t, yf, vf, <state>, inv_m, g, half_dt, law_p, law_f, coef_p, coef_f,
             ov_max, collisions, last_sep, kick_per_force, gravity_kick, dt, w_contact, held) ->
-            (d0, f0, sums): contact forces of one step, the force above each sphere, and the
+            (d0, f0): contact forces of one step, the force above each sphere, and the
             per-contact bookkeeping (overlap maximum, separations); the floor's overlap d0 [m]
-            and force f0 [N] (lane 0's); ``sums`` (float64 ×3) are the step's energy work
-            (w_contact plus this step's contact work [J]), momentum and Σv² after the kick
-            [m/s, m²/s²], for a layout that forms them in its force loop (the thread layout;
-            zeros and unused elsewhere).
+            and force f0 [N] (lane 0's).
         wave(c, lane, n, t, force, vel, threshold, front_velocity, particle_acc, held): wave arrival.
         record(c, lane, col, t_j, n, <state>, d0, f0, yf, inv_m, g, half_dt, d, d64, m64, start,
             law_p, law_f, coef_p, coef_f, ov_max, collisions, collisions_before, w_floor,
@@ -285,7 +282,10 @@ class Layout(NamedTuple):
         column_max(x) -> x: the maximum over the block (identity for one thread per column).
         broadcast(x) -> x: lane 0's value in every lane (identity for one thread per column).
         kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor,
-            w_contact, sums): v += F dt/m − g dt (and the energy work).
+            w_contact) -> sums: v += F dt/m − g dt (and the energy work); ``sums`` (float64 ×3)
+            are the step's energy work (w_contact plus this step's contact work [J]), momentum
+            and Σv² after the kick [m/s, m²/s²], for a layout that forms them in its kick loop
+            (the thread layout; zeros and unused elsewhere).
         heights_before(c, lane, n, s, ov, d, d64, scratch) -> (ȳ, Δ) [m] before the drift.
         drift(lane, n, s, ov, vel, vel_below, dtr, p_max, p_v2, sums): x += v dt in gap form (and
             the momentum peak).
@@ -474,7 +474,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
                     vf = real(v64)
 
                 # ---- contact forces and per-contact bookkeeping (the layout's), then the floor's peak and the wave
-                d0, f0, sums = forces(lane, n, t, yf, vf, s, ov, vel, force, hist, touch, vel_below, force_above, inv_m, g, half_dt,
+                d0, f0 = forces(lane, n, t, yf, vf, s, ov, vel, force, hist, touch, vel_below, force_above, inv_m, g, half_dt,
                                       law_p, law_f, coef_p, coef_f, ov_max, collisions, last_sep, kick_per_force, gravity_kick, dt,
                                       w_contact, held)
                 if wp.static(FLOOR_PEAK):
@@ -497,7 +497,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
                     break
 
                 # ---- kick (v += a dt), drift (x += v dt) in gap form, Poincaré samples inside the step
-                kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor, w_contact, sums)
+                sums = kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor, w_contact)
                 poincare_now = int(0)
                 mc_before = f64(0.0)
                 dil_before = f64(0.0)

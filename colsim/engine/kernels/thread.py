@@ -125,8 +125,7 @@ def _thread_bookkeeping(features: KernelFeatures):
 
 
 def _thread_forces(features: KernelFeatures):
-    """The step's contact forces, floor first, the step's sums over spheres formed as each
-    sphere's two forces are known (bookkeeping.py), and the per-contact bookkeeping, in one thread."""
+    """The step's contact forces, floor first, and the per-contact bookkeeping, in one thread."""
     types = thread_types(features)
     real, vec_c = types.real, types.vec_c
     f64 = wp.float64
@@ -134,13 +133,10 @@ def _thread_forces(features: KernelFeatures):
     HELD = held_type(features)
     law_force, _ = make_law_dispatch(features.laws)
     contact_steps = _thread_bookkeeping(features)
-    step_sums = make_step_sums(features)
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
     GRAVITY = features.gravity
     VERLET = features.integrator == "velocity_verlet"
-    # energy work and the momentum peak: their sums over spheres are formed in the force loop
-    STEP_SUMS = "energy" in features.steps or "momentum_peak" in features.steps
 
     @wp.func
     def forces(lane: int, n: int, t: f64, yf: real, vf: real, s: S, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH,
@@ -165,11 +161,6 @@ def _thread_forces(features: KernelFeatures):
         f0, h0 = law_force(law_f, d0, rate0, hist[0], coef_f)
         force[0] = f0
         hist[0] = h0
-        # the step's sums over spheres (bookkeeping.py): sphere i-1's terms once contact i is known
-        w_step = w_contact
-        p_step = f64(0.0)
-        v2_step = f64(0.0)
-        vmid_below = zero
         for i in range(1, wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 rate = vel[i - 1] - vel[i]
@@ -183,19 +174,10 @@ def _thread_forces(features: KernelFeatures):
                 fi, hi = law_force(law_p, ov[i], rate, hist[i], coef_p)
                 force[i] = fi
                 hist[i] = hi
-            if wp.static(STEP_SUMS):
-                if wp.static(UNIFORM) or i - 1 < n:
-                    w_step, p_step, v2_step, vmid_below = step_sums(i - 1, force[i - 1], force[i], vel[i - 1], vf, vmid_below,
-                                                                    kick_per_force, gravity_kick, dt, w_step, p_step, v2_step)
-        if wp.static(STEP_SUMS):
-            if wp.static(UNIFORM) or wp.static(NMAX - 1) < n:
-                w_step, p_step, v2_step, vmid_below = step_sums(wp.static(NMAX - 1), force[wp.static(NMAX - 1)], force[wp.static(NMAX)],
-                                                                vel[wp.static(NMAX - 1)], vf, vmid_below, kick_per_force, gravity_kick,
-                                                                dt, w_step, p_step, v2_step)
 
         # ---- per-contact bookkeeping a scene asked for
         contact_steps(n, t, d0, ov, touch, ov_max, collisions, last_sep)
-        return d0, f0, wp.vec3d(w_step, p_step, v2_step)
+        return d0, f0
 
     return forces
 
@@ -243,28 +225,38 @@ def _thread_sample(features: KernelFeatures):
 
 
 def _thread_motion(features: KernelFeatures):
-    """``(kick, drift)``: v += a dt for every sphere (with the energy work), then x += v dt in gap
-    form (with the momentum peak), in one thread; the work and the momentum sums come from the
-    force loop (``sums``)."""
+    """``(kick, drift)``: v += a dt for every sphere, with the step's sums over spheres formed
+    from each sphere's kick (the energy work, the momentum and Σv², bookkeeping.py), then x += v dt
+    in gap form (with the momentum peak), in one thread."""
     types = thread_types(features)
     real = types.real
     f64 = wp.float64
     S, OV, VEL, FORCE, HIST, TOUCH, BELOW, ABOVE = types.state
     velocity_kick = make_velocity_kick(features.gravity)
+    step_sums = make_step_sums(features)
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
     ENERGY = "energy" in features.steps
     MOMENTUM = "momentum_peak" in features.steps
+    STEP_SUMS = ENERGY or MOMENTUM
 
     @wp.func
     def kick(lane: int, n: int, vel: VEL, force: FORCE, force_above: ABOVE, vf: real, f0: real, kick_per_force: real, gravity_kick: real,
-             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64], sums: wp.vec3d):
+             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64]):
+        w_step = w_contact
+        p_step = f64(0.0)
+        v2_step = f64(0.0)
+        vmid_below = real(0.0)
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
-                vel[i] = vel[i] + velocity_kick(force[i], force[i + 1], kick_per_force, gravity_kick)
+                dv = velocity_kick(force[i], force[i + 1], kick_per_force, gravity_kick)
+                if wp.static(STEP_SUMS):
+                    w_step, p_step, v2_step, vmid_below = step_sums(i, vel[i], dv, force[i], vf, vmid_below, dt, w_step, p_step, v2_step)
+                vel[i] = vel[i] + dv
         if wp.static(ENERGY):
-            w_contact = sums[0]  # formed in the force loop (forces)
+            w_contact = w_step
             w_floor = w_floor + f64(f0) * f64(vf) * dt
+        return wp.vec3d(w_step, p_step, v2_step)
 
     @wp.func
     def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real, p_max: wp.ref[f64], p_v2: wp.ref[f64],
@@ -274,7 +266,7 @@ def _thread_motion(features: KernelFeatures):
             if wp.static(UNIFORM) or i < n:
                 ov[i] = ov[i] - (vel[i] - vel[i - 1]) * dtr
         if wp.static(MOMENTUM):
-            # Σv and Σv² after the kick, formed in the force loop (forces)
+            # Σv and Σv² after the kick, formed in the kick loop (kick)
             if sums[1] > p_max:
                 p_max = sums[1]
                 p_v2 = sums[2]
