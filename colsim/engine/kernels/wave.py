@@ -85,27 +85,34 @@ def make_wave_tracker(features: KernelFeatures):
     return wp.func(track_wave, name=f"colsim_track_wave_{NMAX}_{'uniform' if UNIFORM else 'mixed'}")
 
 
-WAVE_GATES = 7
+WAVE_GATES = 5
 """Gates per sphere of :func:`make_wave_gates` (float64 each)."""
+
+ARRIVAL_MARGIN = 1.0e-12
+"""Relative amount by which a gate's arrival bound sits below its threshold (:func:`make_wave_gates`):
+a strict comparison with it fires for every value the threshold's ``≥`` would (and, harmlessly,
+for values within 1e-12 of it)."""
 
 
 @functools.cache
 def make_wave_gates():
     """``(GateVector, wave_gate, wave_quiet, wave_update)``: the wave bookkeeping of one sphere
     with a gate in front of it, so that a step at which nothing of the sphere's changes costs
-    seven comparisons with values held by the thread instead of a dozen global loads and branches.
+    five comparisons with values held by the thread instead of a dozen global loads and branches.
 
     ``wave_gate(c, i, wave_threshold, front_velocity, particle_acc) -> GateVector`` reads sphere
-    ``i``'s accumulators once and forms the bounds outside which :func:`make_sphere_wave_tracker`'s
-    update would change something: the resultant force [N] above its peak or the live pulse's
-    peak (``> hi``), at or above the arrival threshold while the pulse has not arrived (``≥ in``),
-    below PULSE_DROP of the live pulse's peak (``< lo``); the same three for the speed [m/s] (front
+    ``i``'s accumulators once and forms bounds outside which :func:`make_sphere_wave_tracker`'s
+    update could change something: for the resultant force [N], an upper bound ``hi`` (the least
+    of its peak, the live pulse's peak and — while the pulse has not arrived — a number just below
+    the arrival threshold, so that ``> hi`` covers the threshold's ``≥``) and a lower bound ``lo``
+    (PULSE_DROP of the live pulse's peak, −∞ without one); the same two for the speed [m/s] (front
     velocity for the front's arrival; the pulse is live from the force's arrival until it passed);
     and the force of the contact below above its peak.  ``wave_quiet(force_below, force_above, vel,
-    gate) -> int`` is 1 where the step's values lie inside every bound, so that the update would
-    change nothing (every one of its tests is a comparison that fails for NaN, and so does every
-    gate's); ``wave_update(...)`` runs that update and returns the sphere's new gate.  The update
-    itself is unchanged, so the accumulators keep every bit.
+    gate) -> int`` is 1 where the step's values lie inside every bound.  A gate may only be wider
+    on the loud side: every value at which the update would change something lies outside it
+    (every one of the update's tests is a comparison that fails for NaN, and so does every
+    gate's), and an update run where nothing changes changes nothing, so the accumulators keep
+    every bit.  ``wave_update(...)`` runs that update and returns the sphere's new gate.
     """
     f64 = wp.float64
     GateVector = wp.types.vector(length=WAVE_GATES, dtype=f64)
@@ -115,21 +122,25 @@ def make_wave_gates():
     P_CONTACT = PARTICLE_SLOTS.index("contact_force_peak")
     track_sphere = make_sphere_wave_tracker()
 
+    @wp.func
+    def below(hi: f64, threshold: f64):
+        """The lesser of ``hi`` and a number strictly below ``threshold`` (by ARRIVAL_MARGIN of it,
+        and 1e-300 for a zero threshold); ``hi`` where that number is NaN."""
+        under = threshold - (wp.abs(threshold) * f64(ARRIVAL_MARGIN) + f64(1.0e-300))
+        return wp.where(under < hi, under, hi)
+
     def wave_gate(c: int, i: int, wave_threshold: f64, front_velocity: f64, particle_acc: wp.array3d(dtype=f64)):
-        inf = f64(wp.inf)
         arrival = particle_acc[P_ARRIVAL, i, c]
         pulse_force = particle_acc[P_PULSE_FORCE, i, c]
         pulse_velocity = particle_acc[P_PULSE_VELOCITY, i, c]
         hi_f = particle_acc[P_FORCE_PEAK, i, c]
         hi_v = particle_acc[P_VELOCITY_PEAK, i, c]
-        lo_f = -inf
-        lo_v = -inf
-        in_f = inf
-        in_v = inf
+        lo_f = -f64(wp.inf)
+        lo_v = -f64(wp.inf)
         if arrival < f64(0.0):
-            in_f = wave_threshold
+            hi_f = below(hi_f, wave_threshold)
         if particle_acc[P_FRONT, i, c] < f64(0.0):
-            in_v = front_velocity
+            hi_v = below(hi_v, front_velocity)
         if arrival >= f64(0.0):
             if pulse_force >= f64(0.0):
                 hi_f = wp.min(hi_f, pulse_force)
@@ -137,15 +148,14 @@ def make_wave_gates():
             if pulse_velocity >= f64(0.0):
                 hi_v = wp.min(hi_v, pulse_velocity)
                 lo_v = f64(PULSE_DROP) * pulse_velocity
-        return GateVector(hi_f, in_f, lo_f, hi_v, in_v, lo_v, particle_acc[P_CONTACT, i, c])
+        return GateVector(hi_f, lo_f, hi_v, lo_v, particle_acc[P_CONTACT, i, c])
 
     wave_gate = wp.func(wave_gate, name="colsim_wave_gate")
 
     def wave_quiet(force_below: Any, force_above: Any, vel: Any, gate: GateVector) -> int:
         resultant = f64(wp.abs(force_below - force_above))
         speed = f64(wp.abs(vel))
-        loud = (resultant > gate[0]) or (resultant >= gate[1]) or (resultant < gate[2]) or (speed > gate[3]) or (speed >= gate[4]) \
-            or (speed < gate[5]) or (f64(force_below) > gate[6])
+        loud = (resultant > gate[0]) or (resultant < gate[1]) or (speed > gate[2]) or (speed < gate[3]) or (f64(force_below) > gate[4])
         return wp.where(loud, 0, 1)
 
     def wave_update(c: int, i: int, t: f64, force_below: Any, force_above: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
