@@ -87,8 +87,7 @@ def _lanes_forces(features: KernelFeatures):
     @wp.func
     def forces(lane: int, n: int, t: f64, yf: real, vf: real, s: S, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH,
                vel_below: BELOW, force_above: ABOVE, inv_m: real, g: real, half_dt: real, law_p: int, law_f: int, coef_p: vec_c,
-               coef_f: vec_c, ov_max: wp.ref[f64], collisions: wp.ref[f64], last_sep: wp.ref[f64],
-               kick_per_force: real, gravity_kick: real, dt: f64, w_contact: f64, held: int):
+               coef_f: vec_c, ov_max: wp.ref[f64], collisions: wp.ref[f64], last_sep: wp.ref[f64], held: int):
         zero = real(0.0)
         active = lane < n
         law = law_p

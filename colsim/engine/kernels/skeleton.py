@@ -269,7 +269,7 @@ class Layout(NamedTuple):
             accumulators are reduced over the block before they are stored.
         state_types: annotations of the eight state references.
         forces(lane, n, t, yf, vf, <state>, inv_m, g, half_dt, law_p, law_f, coef_p, coef_f,
-            ov_max, collisions, last_sep, kick_per_force, gravity_kick, dt, w_contact, held) ->
+            ov_max, collisions, last_sep, held) ->
             (d0, f0): contact forces of one step, the force above each sphere, and the
             per-contact bookkeeping (overlap maximum, separations); the floor's overlap d0 [m]
             and force f0 [N] (lane 0's).
@@ -475,8 +475,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
 
                 # ---- contact forces and per-contact bookkeeping (the layout's), then the floor's peak and the wave
                 d0, f0 = forces(lane, n, t, yf, vf, s, ov, vel, force, hist, touch, vel_below, force_above, inv_m, g, half_dt,
-                                      law_p, law_f, coef_p, coef_f, ov_max, collisions, last_sep, kick_per_force, gravity_kick, dt,
-                                      w_contact, held)
+                                law_p, law_f, coef_p, coef_f, ov_max, collisions, last_sep, held)
                 if wp.static(FLOOR_PEAK):
                     if lane == 0:
                         if f64(f0) > ff_max:
