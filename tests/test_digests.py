@@ -1,6 +1,7 @@
 """The engine computes today what it computed when tests/digests/digests.json was written: every
 series, summary, Poincaré array and final state of every example, the default scene, every preset
-at quick size, the wave and drop studies and the lanes-vs-thread cases (both kernels), float32 and
+at quick size, the wave and drop studies, the lanes-vs-thread cases (both kernels) and every
+diagnostic at once on the one-thread kernel, float32 and
 float64 on the CPU (tests/digests/make_digests.py says how each case is shrunk).
 
 Bitwise only on the machine that wrote the digests: Warp compiles CPU kernels for the host's
@@ -34,7 +35,7 @@ def test_the_digests_cover_every_case_and_precision():
     expected = {f"{name} [{p}]" for name, _, _ in CASES for p in PRECISIONS}
     assert set(RECORD["cases"]) == expected
     kinds = {name.split(" ")[0] for name, _, _ in CASES}
-    assert kinds == {"example", "scene", "preset", "study", "lanes-vs-thread"}
+    assert kinds == {"example", "scene", "preset", "study", "lanes-vs-thread", "diagnostics"}
     assert {entry["kernel"] for entry in RECORD["cases"].values()} == {"thread", "lanes"}
 
 

@@ -2,8 +2,8 @@
 
 Every case is run on the CPU in float32 and float64 — every example (``examples/*.toml`` and the
 two example plugins), the built-in default scene, every reproduction preset at quick size, the
-wave and drop studies, and the lanes-vs-thread cases of ``tests/engine_cases.py`` on both
-kernels — each shrunk (short ``run.duration``, every swept axis cut to its first and last value)
+wave and drop studies, the lanes-vs-thread cases of ``tests/engine_cases.py`` on both
+kernels and the one-thread kernel with every diagnostic recorded — each shrunk (short ``run.duration``, every swept axis cut to its first and last value)
 so that the whole set runs in well under a minute once the kernels are compiled.  For each run the
 digest file holds the SHA-256 of every series, summary, Poincaré array, the time axis and the
 final state (dtype, shape and bytes), and, in float64, a few early samples of every series (the
@@ -103,6 +103,33 @@ def cases() -> Iterator[tuple[str, Callable[[], colsim.Scene], dict]]:
     for name, make in lanes.items():
         yield f"lanes-vs-thread {name} / thread", (lambda m=make: m().with_value("run.kernel", "thread")), {}
         yield f"lanes-vs-thread {name} / lanes", (lambda m=make: m().with_value("run.kernel", "lanes")), {"chunk_samples": 7}
+    for name, options in DIAGNOSTIC_CASES.items():
+        yield f"diagnostics {name}", (lambda o=options: every_diagnostic_scene(**o)), {}
+
+
+DIAGNOSTIC_CASES = {
+    "leapfrog, Walton–Braun, N = 20": {"integrator": "leapfrog", "law": "walton_braun", "mixed": False},
+    "velocity Verlet, Hertz, N = 7 and 20": {"integrator": "velocity_verlet", "law": "hertz", "mixed": True},
+}
+"""The one-thread kernel with every series and summary (``colsim bench``'s all-diagnostics set,
+spheres 1 and 7 recorded): the per-step bookkeeping (overlap maxima, collisions, floor-force and
+momentum peaks, energy work, wave gates) that no example asks for all at once.  Added after the
+engine step (digests.json's ``added_after_the_step``), recorded from 7718c8c's code."""
+
+
+def every_diagnostic_scene(integrator: str, law: str, mixed: bool) -> colsim.Scene:
+    """Two taps of three columns (a/d 0.1, 0.8, 1.5), every diagnostic recorded, 0.06 s."""
+    from colsim.bench.cases import full_diagnostics
+
+    series, summaries = full_diagnostics(True)
+    sweep = {"floor.amplitude": [0.1, 0.8, 1.5]}
+    if mixed:
+        sweep["column.particles"] = [7, 20]
+    return colsim.Scene.from_dict(dict(
+        column={"particles": 20}, contact={"law": law},
+        floor={"motion": "taps", "amplitude": 0.5, "frequency": 20.0, "relaxation": 0.02, "taps": 2},
+        run={"duration": 0.06, "integrator": integrator, "threads": 1, "device": "cpu"},
+        record={"series": list(series), "summary": list(summaries), "spheres": [1, 7]}, sweep=sweep))
 
 
 def _sha(array) -> str:
