@@ -35,10 +35,11 @@ import functools
 import warp as wp
 
 from ...diagnostics import SPHERE_SERIES, series_base
+from .column_data import LocalState, local_state
 from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
 from .sample import make_sample_recorder, make_sample_terms, sample_needs
-from .skeleton import Layout, LocalState, block_sync, finite_flag, local_state, make_advance, make_block_reductions, make_column_start
+from .skeleton import Layout, block_sync, finite_flag, make_advance, make_block_reductions, make_column_start
 from .structs import make_structs, real_type
 from .wave import make_sphere_wave_tracker
 

@@ -24,10 +24,11 @@ from typing import Any
 import warp as wp
 
 from .bookkeeping import FLAG_BITS_MAX, make_contact_flags, make_overlap_peak, make_step_sums
+from .column_data import LocalState, local_state
 from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
 from .sample import make_sample_recorder
-from .skeleton import Layout, LocalState, finite_flag, local_state, make_advance, make_column_start
+from .skeleton import Layout, finite_flag, make_advance, make_column_start
 from .wave import WAVE_GATES, make_wave_gates, make_wave_tracker
 from .structs import make_structs, real_type
 
