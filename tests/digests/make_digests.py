@@ -37,6 +37,7 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE.parent))  # tests/: engine_cases
 
 import colsim  # noqa: E402
+from colsim.bench.cases import full_diagnostics  # noqa: E402
 from colsim.report.presets import PRESETS, load_preset, planned_runs  # noqa: E402
 from colsim.scene.shorttime import DROP_SCENE, WAVE_SCENE, builtin_scene, drop_scene, wave_scene  # noqa: E402
 from engine_cases import LANES_SCENES, NAN_LAW, PULL_LAW, tapped_nan, tapped_pulling  # noqa: E402
@@ -119,8 +120,6 @@ engine step (digests.json's ``added_after_the_step``), recorded from 7718c8c's c
 
 def every_diagnostic_scene(integrator: str, law: str, mixed: bool) -> colsim.Scene:
     """Two taps of three columns (a/d 0.1, 0.8, 1.5), every diagnostic recorded, 0.06 s."""
-    from colsim.bench.cases import full_diagnostics
-
     series, summaries = full_diagnostics(True)
     sweep = {"floor.amplitude": [0.1, 0.8, 1.5]}
     if mixed:
