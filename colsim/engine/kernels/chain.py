@@ -253,6 +253,7 @@ def _chain_sample(features: KernelFeatures, P: int):
         sum_v = f64(0.0)
         sum_v2 = f64(0.0)
         elastic = f64(0.0)
+        shifted = wp.vec3d()
         # (the reductions below synchronise the block after the scratch writes)
         block_sync()
         ov_column = wp.tile_extract(wp.tile_max(wp.tile(ov_max)), 0)
@@ -260,10 +261,9 @@ def _chain_sample(features: KernelFeatures, P: int):
         if lane == 0:
             if wp.static(NEED_SUMS):
                 for i in range(n):
-                    y_bottom, y_top, sum_y, sum_v, sum_v2, elastic = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
-                                                                              scratch[R_GAP, i, c], scratch[R_VEL, i, c],
-                                                                              scratch[R_EL, i, c])
-            write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, f64(f0), f64(yf), d64, f64(g),
+                    y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
+                                                                                       shifted, scratch[R_GAP, i, c], scratch[R_VEL, i, c], scratch[R_EL, i, c])
+            write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted, f64(f0), f64(yf), d64, f64(g),
                          m64, start, ov_column, collisions_column, f64(0.0), f64(0.0), series, acc)
             if wp.static(probe_chain is not None):
                 wp.static(probe_chain)(c, col, scratch, series)

@@ -150,6 +150,7 @@ def _lanes_sample(features: KernelFeatures):
         sum_v = f64(0.0)
         sum_v2 = f64(0.0)
         elastic = f64(0.0)
+        shifted = wp.vec3d()
         block_sync()
         if wp.static(NEED_SUMS):
             gap, vs, el = sphere_terms(lane, real(s), real(ov), real(vel), real(force), real(force_above), vec_h(hist), d0, inv_m, g, half_dt, d, law_p, law_f, coef_p, coef_f)
@@ -157,8 +158,8 @@ def _lanes_sample(features: KernelFeatures):
             for i in range(wp.static(NMAX)):
                 if wp.static(UNIFORM) or i < n:
                     term = wp.tile_extract(terms, i)
-                    y_bottom, y_top, sum_y, sum_v, sum_v2, elastic = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
-                                                                              term[0], term[1], term[2])
+                    y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
+                                                                                       shifted, term[0], term[1], term[2])
         ov_column = ov_max
         if wp.static(S_OV):
             ov_column = wp.tile_extract(wp.tile_max(wp.tile(ov_max)), 0)
@@ -166,7 +167,7 @@ def _lanes_sample(features: KernelFeatures):
         if wp.static(S_COLL):
             collisions_column = collisions_before + wp.tile_extract(wp.tile_sum(wp.tile(collisions)), 0)
         if lane == 0:
-            write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, f64(f0), f64(yf), d64, f64(g),
+            write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted, f64(f0), f64(yf), d64, f64(g),
                          m64, start, ov_column, collisions_column, f64(0.0), f64(0.0), series, acc)
 
     @wp.func

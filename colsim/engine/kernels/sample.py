@@ -39,13 +39,17 @@ def make_sample_terms(features: KernelFeatures):
     law_p, law_f, coef_p, coef_f)`` gives sphere ``i``'s gap below it (``s + d/2`` for the lowest
     sphere) [m], its velocity synchronised to the sample time [m/s] and the elastic energy of
     contact ``i`` [J] (each 0 unless the samples need it).  ``sums_add`` adds sphere ``i``'s terms
-    to the bottom and top heights [m], Σy [m], Σv [m/s], Σv² [m²/s²] and elastic energy [J];
+    to the bottom and top heights [m], Σy [m], Σv [m/s], Σv² [m²/s²], elastic energy [J] and
+    ``shifted`` = (v₀, Σ(v − v₀), Σ(v − v₀)²) [m/s, m/s, m²/s²], the velocities relative to the
+    lowest sphere's (the fluctuating velocity only: Σv²/N − v̄² would cancel to its rounding
+    where the spheres move almost together, and give √ε·|v| instead of 0 for N = 1);
     ``height_add`` is its height part alone.
     """
     f64 = wp.float64
     GRAVITY = features.gravity
     _, law_energy = make_law_dispatch(features.laws)
     NEED_Y, NEED_V, NEED_EL = sample_needs(features)
+    NEED_SHIFTED = "fluctuating_velocity" in features.series
 
     @wp.func
     def sphere_terms(i: int, s: Any, ov_i: Any, vel_i: Any, force_i: Any, force_above: Any, hist_i: Any, d0: Any, inv_m: Any, g: Any,
@@ -80,15 +84,22 @@ def make_sample_terms(features: KernelFeatures):
         return y_bottom, y, sum_y + y
 
     @wp.func
-    def sums_add(i: int, y_bottom: f64, y_top: f64, sum_y: f64, sum_v: f64, sum_v2: f64, elastic: f64, gap: f64, vs: f64, el: f64):
+    def sums_add(i: int, y_bottom: f64, y_top: f64, sum_y: f64, sum_v: f64, sum_v2: f64, elastic: f64, shifted: wp.vec3d, gap: f64,
+                 vs: f64, el: f64):
         if wp.static(NEED_Y):
             y_bottom, y_top, sum_y = height_add(i, y_bottom, y_top, sum_y, gap)
         if wp.static(NEED_V):
             sum_v = sum_v + vs
             sum_v2 = sum_v2 + vs * vs
+        if wp.static(NEED_SHIFTED):
+            if i == 0:
+                shifted = wp.vec3d(vs, f64(0.0), f64(0.0))
+            else:
+                dv = vs - shifted[0]
+                shifted = wp.vec3d(shifted[0], shifted[1] + dv, shifted[2] + dv * dv)
         if wp.static(NEED_EL):
             elastic = elastic + el
-        return y_bottom, y_top, sum_y, sum_v, sum_v2, elastic
+        return y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted
 
     return sphere_terms, height_add, sums_add
 
@@ -164,23 +175,26 @@ def make_sample_recorder(features: KernelFeatures):
     def column_sums(n: int, s: Any, ov: Any, vel: Any, force: Any, hist: Any, d0: Any, inv_m: Any, g: Any, half_dt: Any, d: Any,
                     law_p: int, law_f: int, coef_p: Any, coef_f: Any):
         """Bottom and top heights [m], Σy [m], Σv [m/s], Σv² [m²/s²] (velocities synchronised to
-        the sample time) and the elastic energy [J] of one column, summed over its spheres."""
+        the sample time), the elastic energy [J] and the shifted velocity sums (``sums_add``) of
+        one column, summed over its spheres."""
         y_bottom = f64(0.0)
         y_top = f64(0.0)
         sum_y = f64(0.0)
         sum_v = f64(0.0)
         sum_v2 = f64(0.0)
         elastic = f64(0.0)
+        shifted = wp.vec3d()
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 gap, vs, el = sphere_terms(i, s, ov[i], vel[i], force[i], force[i + 1], hist[i], d0, inv_m, g, half_dt, d,
                                            law_p, law_f, coef_p, coef_f)
-                y_bottom, y_top, sum_y, sum_v, sum_v2, elastic = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, gap, vs, el)
-        return y_bottom, y_top, sum_y, sum_v, sum_v2, elastic
+                y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
+                                                                                   shifted, gap, vs, el)
+        return y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted
 
     @wp.func
     def write_sample(c: int, col: int, t_j: f64, n: int, y_bottom: f64, y_top: f64, sum_y: f64, sum_v: f64, sum_v2: f64, elastic: f64,
-                     f0: f64, yf: f64, d64: f64, g64: f64, m64: f64, start: f64, ov_max: f64, collisions: f64, w_floor: f64, w_contact: f64,
+                     shifted: wp.vec3d, f0: f64, yf: f64, d64: f64, g64: f64, m64: f64, start: f64, ov_max: f64, collisions: f64, w_floor: f64, w_contact: f64,
                      series: wp.array3d(dtype=f64), acc: wp.array2d(dtype=f64)):
         """Write sample ``col`` of column ``c`` from its sums and update the sample accumulators."""
         nf = f64(n)
@@ -218,8 +232,8 @@ def make_sample_recorder(features: KernelFeatures):
         if wp.static(S_COLL >= 0):
             series[S_COLL, c, col] = collisions
         if wp.static(S_FLUCT >= 0):
-            mean_v = sum_v / nf
-            series[S_FLUCT, c, col] = wp.sqrt(wp.max(sum_v2 / nf - mean_v * mean_v, f64(0.0)))
+            mean_dv = shifted[1] / nf
+            series[S_FLUCT, c, col] = wp.sqrt(wp.max(shifted[2] / nf - mean_dv * mean_dv, f64(0.0)))
         if wp.static(S_SCALED >= 0):
             series[S_SCALED, c, col] = scaled
         if wp.static(S_MOM >= 0):
@@ -269,9 +283,9 @@ def make_sample_recorder(features: KernelFeatures):
                       inv_m: Any, g: Any, half_dt: Any, d: Any, m64: f64, start: f64, law_p: int, law_f: int, coef_p: Any, coef_f: Any,
                       ov_max: f64, collisions: f64, w_floor: f64, w_contact: f64,
                       series: wp.array3d(dtype=f64), acc: wp.array2d(dtype=f64)):
-        y_bottom, y_top, sum_y, sum_v, sum_v2, elastic = column_sums(n, s, ov, vel, force, hist, d0, inv_m, g, half_dt, d,
-                                                                     law_p, law_f, coef_p, coef_f)
-        write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, f64(force[0]), f64(yf), f64(d), f64(g), m64, start,
+        y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = column_sums(n, s, ov, vel, force, hist, d0, inv_m, g, half_dt, d,
+                                                                              law_p, law_f, coef_p, coef_f)
+        write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted, f64(force[0]), f64(yf), f64(d), f64(g), m64, start,
                      ov_max, collisions, w_floor, w_contact, series, acc)
         if wp.static(record_spheres is not None):
             wp.static(record_spheres)(c, col, s, ov, vel, force, inv_m, g, half_dt, d, series)
