@@ -44,6 +44,7 @@ def test_a_tiny_cpu_run_times_both_kernels_and_finds_their_states_equal(bench, t
     assert "bitwise equal" in printed and "time to solution" in printed
 
 
+@pytest.mark.same_build
 def test_the_preset_file_is_cut_to_a_few_taps(bench, tmp_path):
     preset = preset_directory() / "bifurcation_vs_amplitude.toml"
     s = bench.scene_file(preset, 2, "float32", None)

@@ -35,6 +35,7 @@ def assert_same(thread: colsim.Result, chained: colsim.Result) -> None:
             np.testing.assert_array_equal(got[name], values, err_msg=f"{part} {name}")
 
 
+@pytest.mark.same_build
 @pytest.mark.parametrize("name, threads", [("taps with Poincaré phases", 2), ("mixed N, float32, 64 lanes", 3)])
 def test_chain_kernel_matches_the_thread_kernel_bitwise(name, threads, monkeypatch):
     thread, chained = run_both(scene(**LANES_SCENES[name]), threads, monkeypatch)
@@ -52,6 +53,7 @@ def test_wave_records_match_bitwise(monkeypatch):
     assert_same(thread, chained)
 
 
+@pytest.mark.same_build
 def test_nonfinite_columns_freeze_the_same_way(monkeypatch):
     colsim.load_plugin(NAN_LAW)
     thread, chained = run_both(tapped_nan([0.3, 0.5, 0.9], [1.0, 5e-6, 2e-5]), 2, monkeypatch)

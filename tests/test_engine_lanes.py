@@ -41,6 +41,7 @@ def assert_same(thread: colsim.Result, lanes: colsim.Result) -> None:
             np.testing.assert_array_equal(got[name], values, err_msg=f"{part} {name}")
 
 
+@pytest.mark.same_build
 @pytest.mark.parametrize("name", list(SCENES))
 def test_lanes_kernel_matches_the_thread_kernel_bitwise(name, device):
     thread, lanes = run_both(scene(**SCENES[name]), device)
@@ -66,6 +67,7 @@ def test_one_column_comes_to_rest_and_one_does_not():
     assert_same(thread, lanes)
 
 
+@pytest.mark.same_build
 def test_nonfinite_columns_freeze_the_same_way():
     colsim.load_plugin(NAN_LAW)
     thread, lanes = run_both(tapped_nan([0.3, 0.5, 0.9], [1.0, 5e-6, 2e-5]), "cpu")
@@ -74,6 +76,7 @@ def test_nonfinite_columns_freeze_the_same_way():
     assert_same(thread, lanes)
 
 
+@pytest.mark.same_build
 def test_pulling_columns_freeze_the_same_way():
     colsim.load_plugin(PULL_LAW)
     thread, lanes = run_both(tapped_pulling([0.3, 0.5, 0.9], [1.0, 5e-6, 2e-5]), "cpu")

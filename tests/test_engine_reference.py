@@ -4,6 +4,7 @@ energy conservation of the elastic limit (docs/physics.md §3)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import colsim
 from conftest import scene
@@ -89,6 +90,7 @@ def test_elastic_column_has_no_secular_energy_drift():
     assert spread(time_100, energy_100) < spread(time_50, energy_50) / 2
 
 
+@pytest.mark.same_build
 def test_mixed_particle_counts_match_uniform_runs():
     """Columns of different N in one sweep (guarded kernel) equal their own uniform runs."""
     base = dict(floor={"motion": "taps", "amplitude": 0.5, "frequency": 10.0, "taps": 1}, run={"duration": 0.1},

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import platform
 import sys
 import time
@@ -54,14 +55,19 @@ PROBE_COLUMNS = 4
 
 
 def cpu_model() -> str:
-    """``/proc/cpuinfo``'s model name (the platform's processor string elsewhere)."""
+    """``/proc/cpuinfo``'s model name (the platform's processor string elsewhere), with the Warp CPU
+    compiler flags where bench/suite_other_codegen.sh sets them: code built for another
+    instruction set rounds like another CPU."""
+    name = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
+                name = line.split(":", 1)[1].strip()
+                break
     except OSError:
         pass
-    return platform.processor() or platform.machine()
+    flags = os.environ.get("COLSIM_WARP_CPU_FLAGS")
+    return name if flags is None else f"{name} (Warp CPU flags {flags})"
 
 
 def shrink(scene: colsim.Scene, duration: float = DURATION_MAX) -> colsim.Scene:
