@@ -20,4 +20,4 @@ here=$(cd "$(dirname "$0")" && pwd)
 export COLSIM_WARP_CPU_FLAGS="$flags"
 export PYTHONPATH="$here/codegen${PYTHONPATH:+:$PYTHONPATH}"
 python -c "import warp; print('Warp CPU kernels compiled with:', repr(warp.config.cpu_compiler_flags))"
-exec python -m pytest -q -p no:cacheprovider -m "not same_build" "$@" tests
+exec python -m pytest -p no:cacheprovider -m "not same_build" "$@" tests

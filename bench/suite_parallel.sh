@@ -29,7 +29,7 @@ pids=()
 i=0
 while read -r files; do
     # shellcheck disable=SC2086  # one word per file
-    ${SUITE_SECONDS:+timeout "$SUITE_SECONDS"} "$py" -m pytest -q -p no:cacheprovider "$@" $files > "$out/pytest_$i.log" 2>&1 &
+    ${SUITE_SECONDS:+timeout "$SUITE_SECONDS"} "$py" -m pytest -p no:cacheprovider "$@" $files > "$out/pytest_$i.log" 2>&1 &
     pids+=($!)
     i=$((i + 1))
 done < "$out/groups.txt"
@@ -38,7 +38,7 @@ for p in "${pids[@]}"; do
     wait "$p" || rc=$?
 done
 for f in "$out"/pytest_*.log; do
-    echo "$(basename "$f"): $(grep -E "passed|failed|error" "$f" | tail -1)"
+    echo "$(basename "$f"): $(grep -E "passed|failed|error|deselected|no tests ran" "$f" | tail -1)"
 done
 grep -h -E "^(FAILED|ERROR) " "$out"/pytest_*.log
 echo "suite exit code $rc"
