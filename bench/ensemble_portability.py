@@ -19,6 +19,7 @@ import importlib.resources
 import itertools
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -103,7 +104,7 @@ def compare(records: list[dict[str, Any]]) -> dict[str, Any]:
 def markdown(out: dict[str, Any]) -> str:
     """Every run's printed `mean ± half-width` per quantity and column, and the pairs' agreement."""
     runs = out["runs"]
-    heads = [f"{r['machine']}, {r['device']}, {r['precision']}, seed {r.get('seed', 0)}" for r in runs]
+    heads = [_label(r).replace(" / ", ", ") for r in runs]
     lines = ["| quantity | column | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(runs)]
     first = runs[0]
     for name, q in first["quantities"].items():
@@ -121,7 +122,15 @@ def markdown(out: dict[str, Any]) -> str:
 
 
 def _label(run: dict[str, Any]) -> str:
-    return f"{run['machine']} / {run['device']} / {run['precision']} / seed {run.get('seed', 0)}"
+    build = f" / Warp CPU flags {run['warp_cpu_flags']}" if "warp_cpu_flags" in run else ""
+    return f"{run['machine']} / {run['device']} / {run['precision']} / seed {run.get('seed', 0)}{build}"
+
+
+def _build(device: str) -> dict[str, str]:
+    """The Warp CPU flags of a CPU run made under bench/suite_other_codegen.sh's build (another
+    rounding of every trajectory on the same machine), else nothing."""
+    flags = os.environ.get("COLSIM_WARP_CPU_FLAGS")
+    return {"warp_cpu_flags": flags} if flags is not None and device == "cpu" else {}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -148,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
             seeded = scene.with_value("ensemble.seed", seed)
             for device in args.device or ["cpu"]:
                 for precision in args.precision or ["float64", "float32"]:
-                    runs.append({**run_one(seeded, device, precision), "seed": seed})
+                    runs.append({**run_one(seeded, device, precision), "seed": seed, **_build(device)})
                     print(f"{runs[-1]['card']} {precision} seed {seed}: {runs[-1]['wall_time']:.2f} s stepping, {runs[-1]['total_seconds']:.2f} s in all",
                           file=sys.stderr)
         ensemble = scene.ensemble
