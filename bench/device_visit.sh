@@ -10,9 +10,10 @@
 # - in the foreground, issue 17's GPU cases (bench/gpu_shapes.sh), then the default run's ensemble
 #   statistics on the machine's CPU and GPU in both precisions (bench/ensemble_portability.py).
 # The CPU parts need Warp's CPU compiler (warp-clang.so) on the GPU machine: bring Warp there with
-# bench/warp_device_parts.sh (three parts), not with a CUDA-only build.  The suite needs the test extras. Packages the device image lacks can travel as wheels, unpacked
-# on PYTHONPATH before this runs (see the device README); test files whose imports are missing
-# are reported as collection errors, and the other files still run.
+# bench/warp_device_parts.sh (three parts), not with a CUDA-only build.  The suite needs the test
+# extras: packages the device image lacks can travel as wheels, unpacked on PYTHONPATH before this
+# runs (see the device README); test files whose imports are missing are reported as collection
+# errors, and the other files still run.
 set -u
 out=${1:?usage: device_visit.sh OUT_DIR}
 mkdir -p "$out"

@@ -58,7 +58,7 @@ def test_results_match_the_recorded_digests(name, make, kwargs):
         elif precision == "float64":
             got = probe(result)
             assert sorted(got) == sorted(expected["probe"])
-            settled = make().initial.state == "settled"
+            settled = result.scene.initial.state == "settled"
             for key, rows in expected["probe"].items():
                 want = np.array(rows, dtype=float)
                 have = np.array(got[key], dtype=float)

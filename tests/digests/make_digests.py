@@ -25,7 +25,6 @@ import argparse
 import hashlib
 import json
 import os
-import platform
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -39,6 +38,7 @@ sys.path.insert(0, str(HERE.parent))  # tests/: engine_cases
 
 import colsim  # noqa: E402
 from colsim.bench.cases import full_diagnostics  # noqa: E402
+from colsim.machine import cpu_model as machine_cpu_model  # noqa: E402
 from colsim.report.presets import PRESETS, load_preset, planned_runs  # noqa: E402
 from colsim.scene.shorttime import DROP_SCENE, WAVE_SCENE, builtin_scene, drop_scene, wave_scene  # noqa: E402
 from engine_cases import LANES_SCENES, NAN_LAW, PULL_LAW, tapped_nan, tapped_pulling  # noqa: E402
@@ -55,19 +55,10 @@ PROBE_COLUMNS = 4
 
 
 def cpu_model() -> str:
-    """``/proc/cpuinfo``'s model name (the platform's processor string elsewhere), with the Warp CPU
-    compiler flags where bench/suite_other_codegen.sh sets them: code built for another
-    instruction set rounds like another CPU."""
-    name = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                name = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    """The CPU model (:func:`colsim.machine.cpu_model`), with the Warp CPU compiler flags where
+    bench/suite_other_codegen.sh sets them: code built another way rounds like another CPU."""
     flags = os.environ.get("COLSIM_WARP_CPU_FLAGS")
-    return name if flags is None else f"{name} (Warp CPU flags {flags})"
+    return machine_cpu_model() if flags is None else f"{machine_cpu_model()} (Warp CPU flags {flags})"
 
 
 def shrink(scene: colsim.Scene, duration: float = DURATION_MAX) -> colsim.Scene:
