@@ -14,11 +14,8 @@ from pathlib import Path
 ENGINE = Path(__file__).resolve().parents[1] / "colsim" / "engine"
 LIMIT = 120
 
-KNOWN = {
-    # the sample recorder's factory (144 lines): its Warp functions are being reworked for the
-    # per-sample bookkeeping of issue 17; split it once that lands
-    "kernels/sample.py:make_sample_recorder": 150,
-}
+KNOWN: dict[str, int] = {}
+"""Functions allowed over LIMIT (none: the sample recorder's factory was split in issue 17's work)."""
 
 
 def function_sizes(root: Path = ENGINE) -> list[tuple[int, str]]:

@@ -18,12 +18,11 @@ each, and cost as much as the step itself.  Here:
   integer (registers, not N flags), and the step's separations (contacts touching at the last step
   and not now) counted without a branch per contact.  Counts are exact integers in float64, so
   adding the step's count at once equals adding 1 per separation.
+* :func:`make_momentum_peak` — the largest momentum after a kick and Σv² at it, with Σv² formed
+  only at a step that raises the peak.
 
-* :func:`make_step_sums` — the step's sums over spheres (the contacts' work, the momentum and
-  Σv² after the kick) formed sphere by sphere inside the kick loop from the kick it has just
-  computed, instead of in a loop of their own (or in the force loop, which computed every
-  sphere's kick a second time).  The sums keep their order (sphere 0 first) and every term is the
-  same expression, so every bit is the same.
+The contacts' work is not kept per step at all: it is a function of the state and the floor's
+work (``make_sample_recorder`` in sample.py), formed at the samples.
 
 The first two are only for columns whose particle loops are unrolled (:data:`.features.UNROLL_PARTICLES_MAX`);
 longer columns keep the plain loops.
@@ -36,7 +35,7 @@ import warp as wp
 
 from .features import KernelFeatures
 
-__all__ = ["make_overlap_peak", "make_contact_flags", "make_step_sums", "FLAG_BITS_MAX"]
+__all__ = ["make_overlap_peak", "make_contact_flags", "make_momentum_peak", "FLAG_BITS_MAX"]
 
 FLAG_BITS_MAX = 62
 """Most contacts whose touching flags one integer (int64) holds."""
@@ -118,33 +117,42 @@ def make_contact_flags(features: KernelFeatures):
 
 
 @functools.cache
-def make_step_sums(features: KernelFeatures):
-    """``step_sums(i, vel_i, kick, force_i, vf, vmid_below, dt, work, p, v2) -> (work, p, v2,
-    vmid)``: sphere ``i``'s terms of the step's sums, added in, from its velocity before the kick
-    ``vel_i`` [m/s] and the kick itself ``kick`` [m/s] (the kick loop's own value).
+def make_momentum_peak(features: KernelFeatures):
+    """``momentum_peak(n, vel, f0, kick_per_force, gravity_kick, p_max, p_v2) -> (p_max, p_v2)``:
+    after a step's kick, the column's momentum peak — the largest Σv [m/s] of its velocities
+    ``vel`` and Σv² [m²/s²] there (the effective restitution, docs/physics.md §6).
 
-    ``work`` [J] gains the work of the contact below sphere ``i`` over the step, F_i·(v_mid,below −
-    v_mid,i)·dt (``vf``, the floor's velocity [m/s], below sphere 0), v_mid = v + kick/2 the
-    velocity at mid-kick [m/s]; ``p`` [m/s] and ``v2`` [m²/s²] gain the velocity after the kick,
-    ``vel_i + kick`` (the kick loop's new velocity, the same operation), and its square (energy
-    work and the momentum peak only, each only where the features keep it).
+    The peak moves only at a step whose kick raises the column's momentum: Σ of the kicks
+    telescopes to F₀·dt/m − N·g·dt (the floor's force ``f0`` [N], ``kick_per_force`` = dt/m,
+    ``gravity_kick`` = g·dt; the contacts' forces between spheres cancel), so a step with
+    F₀·dt/m ≤ N·g·dt cannot raise it.  Without gravity the momentum is constant once the floor
+    contact ends while the contacts inside the column still trade energy; Σv would then wander by
+    its rounding along that plateau and pick any step of it (e_eff moved by up to 5e-4 for
+    N ≥ 10 with the summation order); this way the peak is the plateau's first step.  Only those
+    steps form Σv, and only a new peak forms Σv²; each sum runs sphere 0 first in float64.
     """
     f64 = wp.float64
-    ENERGY = "energy" in features.steps
-    MOMENTUM = "momentum_peak" in features.steps
+    NMAX = features.particle_max
+    UNIFORM = features.uniform_particles
+    GRAVITY = features.gravity
 
-    def step_sums(i: int, vel_i: Any, kick: Any, force_i: Any, vf: Any, vmid_below: Any, dt: f64, work: f64, p: f64, v2: f64):
-        vmid = vel_i + type(vel_i)(0.5) * kick
-        if wp.static(ENERGY):
-            if i == 0:
-                work = work + f64(force_i) * f64(vf - vmid) * dt
-            else:
-                work = work + f64(force_i) * f64(vmid_below - vmid) * dt
-        if wp.static(MOMENTUM):
-            v_new = vel_i + kick
-            p = p + f64(v_new)
-            v2 = v2 + f64(v_new) * f64(v_new)
-        return work, p, v2, vmid
+    def momentum_peak(n: int, vel: Any, f0: Any, kick_per_force: Any, gravity_kick: Any, p_max: f64, p_v2: f64):
+        rising = f0 * kick_per_force > type(f0)(0.0)
+        if wp.static(GRAVITY):
+            rising = f0 * kick_per_force > type(f0)(n) * gravity_kick
+        if rising:
+            p = f64(0.0)
+            for i in range(wp.static(NMAX)):
+                if wp.static(UNIFORM) or i < n:
+                    p = p + f64(vel[i])
+            if p > p_max:
+                p_max = p
+                v2 = f64(0.0)
+                for i in range(wp.static(NMAX)):
+                    if wp.static(UNIFORM) or i < n:
+                        v2 = v2 + f64(vel[i]) * f64(vel[i])
+                p_v2 = v2
+        return p_max, p_v2
 
-    tag = f"{'energy' if ENERGY else 'no_energy'}_{'momentum' if MOMENTUM else 'no_momentum'}"
-    return wp.func(step_sums, name=f"colsim_step_sums_{tag}")
+    tag = f"{NMAX}_{'uniform' if UNIFORM else 'mixed'}_{features.precision}_{'g' if GRAVITY else 'nog'}"
+    return wp.func(momentum_peak, name=f"colsim_momentum_peak_{tag}")

@@ -224,7 +224,7 @@ def _chain_sample(features: KernelFeatures, P: int):
     def record(c: int, lane: int, col: int, t_j: f64, n: int, s: S, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH,
                vel_below: BELOW, force_above: ABOVE, d0: real, f0: real, yf: real, inv_m: real, g: real, half_dt: real, d: real,
                d64: f64, m64: f64, start: f64, law_p: int, law_f: int, coef_p: vec_c, coef_f: vec_c, ov_max: f64, collisions: f64,
-               collisions_before: f64, w_floor: f64, w_contact: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
+               collisions_before: f64, w_floor: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
                acc: wp.array2d(dtype=f64)):
         base = lane * wp.static(P)
         if wp.static(NEED_SCRATCH_SAMPLE):
@@ -303,15 +303,14 @@ def _chain_motion(features: KernelFeatures, P: int):
 
     @wp.func
     def kick(lane: int, n: int, vel: VEL, force: FORCE, force_above: ABOVE, vf: real, f0: real, kick_per_force: real, gravity_kick: real,
-             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64]):
+             dt: f64, w_floor: wp.ref[f64], p_max: wp.ref[f64], p_v2: wp.ref[f64]):
         base = lane * wp.static(P)
         for k in range(wp.static(P)):
             if base + k < n:
                 vel[k] = vel[k] + velocity_kick(force[k], force[k + 1], kick_per_force, gravity_kick)
-        return wp.vec3d()  # (no step sums: the thread layout's)
 
     @wp.func
-    def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real, p_max: wp.ref[f64], p_v2: wp.ref[f64], sums: wp.vec3d):
+    def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real):
         base = lane * wp.static(P)
         block_sync()
         vel_below = wp.tile_extract(wp.tile(vel[wp.static(P - 1)]), wp.max(lane - 1, 0))

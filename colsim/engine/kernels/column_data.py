@@ -31,10 +31,11 @@ class Skeleton(NamedTuple):
             [s], taps, the repulsive flags (0 unless a law must only push), the main-front speed
             [m/s] (0 without wave tracking) and cos/sin of ω·dt (1, 0 for a fixed floor).
         load_accumulators(c, acc) -> ``(ov_max, collisions, last_sep, ff_max, ff_time, fc_end,
-            p_max, p_v2, w_floor, w_contact, p_next)``: the per-step accumulators the features
-            keep (0 for those they do not).
+            p_max, p_v2, w_floor, p_next)``: the per-step accumulators the features keep (0 for
+            those they do not).  (The contacts' work is not one: the sample forms it from the
+            state, sample.py.)
         store_accumulators(c, acc, ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max,
-            p_v2, w_floor, w_contact, p_next): the same, stored back.
+            p_v2, w_floor, p_next): the same, stored back.
     """
 
     column_constants: Any
@@ -117,7 +118,7 @@ def _make_accumulators(features: KernelFeatures):
     A_COLL, A_SEP, A_OVMAX = slot("collisions"), slot("last_separation"), slot("overlap_max")
     A_FFMAX, A_FFT, A_FCEND = slot("floor_force_max"), slot("floor_force_max_time"), slot("floor_contact_end")
     A_PMAX, A_PV2 = slot("momentum_max"), slot("momentum_max_v2")
-    A_WF, A_WC = slot("floor_work"), slot("contact_work")
+    A_WF = slot("floor_work")
     A_PNEXT = slot("poincare_next")
 
     @wp.func
@@ -146,20 +147,17 @@ def _make_accumulators(features: KernelFeatures):
             p_max = acc[A_PMAX, c]
             p_v2 = acc[A_PV2, c]
         w_floor = f64(0.0)
-        w_contact = f64(0.0)
         if wp.static(ENERGY):
             if wp.static(A_WF >= 0):
                 w_floor = acc[A_WF, c]
-            if wp.static(A_WC >= 0):
-                w_contact = acc[A_WC, c]
         p_next = int(0)
         if wp.static(POINCARE):
             p_next = int(acc[A_PNEXT, c])
-        return ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max, p_v2, w_floor, w_contact, p_next
+        return ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max, p_v2, w_floor, p_next
 
     @wp.func
     def store_accumulators(c: int, acc: wp.array2d(dtype=f64), ov_max: f64, collisions: f64, last_sep: f64, ff_max: f64, ff_time: f64,
-                           fc_end: f64, p_max: f64, p_v2: f64, w_floor: f64, w_contact: f64, p_next: int):
+                           fc_end: f64, p_max: f64, p_v2: f64, w_floor: f64, p_next: int):
         if wp.static(OVERLAP):
             acc[A_OVMAX, c] = ov_max
         if wp.static(COLLISIONS):
@@ -178,8 +176,6 @@ def _make_accumulators(features: KernelFeatures):
         if wp.static(ENERGY):
             if wp.static(A_WF >= 0):
                 acc[A_WF, c] = w_floor
-            if wp.static(A_WC >= 0):
-                acc[A_WC, c] = w_contact
         if wp.static(POINCARE):
             acc[A_PNEXT, c] = f64(p_next)
 

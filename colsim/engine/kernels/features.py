@@ -45,8 +45,8 @@ _SUMMARY_ACCUMULATORS: dict[str, tuple[str, ...]] = {
     "floor_contact_end": ("floor_contact_end",),
     "restitution_effective": ("momentum_max", "momentum_max_v2"),
     "floor_work": ("floor_work",),
-    "energy_dissipated": ("contact_work", "elastic_start", "elastic_last"),
-    "energy_balance_error": ("floor_work", "contact_work", "mech_start", "mech_last"),
+    "energy_dissipated": ("floor_work", "contact_work", "work_origin", "elastic_start", "elastic_last"),
+    "energy_balance_error": ("floor_work", "contact_work", "work_origin", "mech_start", "mech_last"),
     "nonfinite": (),
     "force_negative": (),
     "frozen_time": (),
@@ -57,7 +57,7 @@ _SERIES_ACCUMULATORS: dict[str, tuple[str, ...]] = {
     "max_overlap": ("overlap_max",),
     "collisions": ("collisions",),
     "floor_work": ("floor_work",),
-    "contact_work": ("contact_work",),
+    "contact_work": ("floor_work", "contact_work", "work_origin"),
 }
 _ALWAYS = ("status", "frozen_time")
 
@@ -77,6 +77,7 @@ ACCUMULATOR_INITIAL: dict[str, float] = {
     "last_separation": float("nan"),
     "elastic_start": float("nan"),
     "mech_start": float("nan"),
+    "work_origin": float("nan"),
 }
 """Accumulators that do not start at 0."""
 

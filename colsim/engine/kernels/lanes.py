@@ -142,7 +142,7 @@ def _lanes_sample(features: KernelFeatures):
     def record(c: int, lane: int, col: int, t_j: f64, n: int, s: S, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH,
                vel_below: BELOW, force_above: ABOVE, d0: real, f0: real, yf: real, inv_m: real, g: real, half_dt: real, d: real,
                d64: f64, m64: f64, start: f64, law_p: int, law_f: int, coef_p: vec_c, coef_f: vec_c, ov_max: f64, collisions: f64,
-               collisions_before: f64, w_floor: f64, w_contact: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
+               collisions_before: f64, w_floor: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
                acc: wp.array2d(dtype=f64)):
         y_bottom = f64(0.0)
         y_top = f64(0.0)
@@ -208,13 +208,12 @@ def _lanes_motion(features: KernelFeatures):
 
     @wp.func
     def kick(lane: int, n: int, vel: VEL, force: FORCE, force_above: ABOVE, vf: real, f0: real, kick_per_force: real, gravity_kick: real,
-             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64]):
+             dt: f64, w_floor: wp.ref[f64], p_max: wp.ref[f64], p_v2: wp.ref[f64]):
         if lane < n:
             vel = vel + velocity_kick(force, force_above, kick_per_force, gravity_kick)
-        return wp.vec3d()  # (no step sums: the thread layout's)
 
     @wp.func
-    def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real, p_max: wp.ref[f64], p_v2: wp.ref[f64], sums: wp.vec3d):
+    def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real):
         block_sync()
         vel_below = wp.tile_extract(wp.tile(real(vel)), wp.max(lane - 1, 0))
         if lane == 0:

@@ -15,7 +15,7 @@ from ...diagnostics import SPHERE_SERIES, STOPPING_THRESHOLD, series_base
 from .features import KernelFeatures
 from .funcs import make_law_dispatch
 
-__all__ = ["make_sample_recorder", "make_sample_terms", "sample_needs"]
+__all__ = ["make_sample_recorder", "make_sample_writer", "make_sample_terms", "make_contact_work", "sample_needs"]
 
 
 def sample_needs(features: KernelFeatures) -> tuple[bool, bool, bool]:
@@ -24,7 +24,7 @@ def sample_needs(features: KernelFeatures) -> tuple[bool, bool, bool]:
     slots = features.accumulators
     y = {"mass_center", "potential_energy", "total_energy", "top_position", "bottom_position", "dilation", "free_space"}
     v = {"kinetic_energy", "total_energy", "fluctuating_velocity", "scaled_energy", "momentum"}
-    y_slots = {"mc_max", "mc_rise_max", "free_space_max", "mc_count", "mech_start"}
+    y_slots = {"mc_max", "mc_rise_max", "free_space_max", "mc_count", "mech_start", "work_origin"}
     v_slots = {"ke_max", "scaled_max", "mech_start"}
     return (bool(y & set(names) or y_slots & set(slots)), bool(v & set(names) or v_slots & set(slots)),
             bool({"elastic_energy", "total_energy"} & set(names) or "elastic_start" in slots))
@@ -144,15 +144,14 @@ def _sphere_probe(i: int, rows: tuple[int, int, int], rest, features: KernelFeat
 
 
 @functools.cache
-def make_sample_recorder(features: KernelFeatures):
-    """``(record_sample, write_sample)``: Warp functions that write sample ``col`` of column ``c``
-    and update its accumulators — from the column's arrays (one thread per column), or from sums
-    a kernel formed another way (``write_sample``)."""
+def make_sample_writer(features: KernelFeatures):
+    """``write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted, f0,
+    yf, d64, g64, m64, start, ov_max, collisions, w_floor, w_contact, series, acc)``: write sample
+    ``col`` of column ``c`` from its sums (heights [m], Σv [m/s], Σv² [m²/s²], elastic energy [J],
+    the shifted velocity sums of :func:`make_sample_terms`, floor force [N] and position [m], the
+    works [J]) and update the sample accumulators — the one writer of every kernel layout."""
     f64 = wp.float64
-    NMAX = features.particle_max
-    UNIFORM = features.uniform_particles
     GRAVITY = features.gravity
-    sphere_terms, _, sums_add = make_sample_terms(features)
     names = features.series
 
     def q(name: str) -> int:
@@ -169,28 +168,6 @@ def make_sample_recorder(features: KernelFeatures):
     A_MCN, A_MCMEAN, A_MCM2 = slot("mc_count"), slot("mc_mean"), slot("mc_m2")
     A_ELSTART, A_ELLAST, A_MSTART, A_MLAST = slot("elastic_start"), slot("elastic_last"), slot("mech_start"), slot("mech_last")
     THRESHOLD = STOPPING_THRESHOLD
-    record_spheres = make_sphere_probes(features)
-
-    @wp.func
-    def column_sums(n: int, s: Any, ov: Any, vel: Any, force: Any, hist: Any, d0: Any, inv_m: Any, g: Any, half_dt: Any, d: Any,
-                    law_p: int, law_f: int, coef_p: Any, coef_f: Any):
-        """Bottom and top heights [m], Σy [m], Σv [m/s], Σv² [m²/s²] (velocities synchronised to
-        the sample time), the elastic energy [J] and the shifted velocity sums (``sums_add``) of
-        one column, summed over its spheres."""
-        y_bottom = f64(0.0)
-        y_top = f64(0.0)
-        sum_y = f64(0.0)
-        sum_v = f64(0.0)
-        sum_v2 = f64(0.0)
-        elastic = f64(0.0)
-        shifted = wp.vec3d()
-        for i in range(wp.static(NMAX)):
-            if wp.static(UNIFORM) or i < n:
-                gap, vs, el = sphere_terms(i, s, ov[i], vel[i], force[i], force[i + 1], hist[i], d0, inv_m, g, half_dt, d,
-                                           law_p, law_f, coef_p, coef_f)
-                y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
-                                                                                   shifted, gap, vs, el)
-        return y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted
 
     @wp.func
     def write_sample(c: int, col: int, t_j: f64, n: int, y_bottom: f64, y_top: f64, sum_y: f64, sum_v: f64, sum_v2: f64, elastic: f64,
@@ -278,16 +255,103 @@ def make_sample_recorder(features: KernelFeatures):
                 acc[A_MSTART, c] = ke + pe
             acc[A_MLAST, c] = ke + pe
 
+    return write_sample
+
+
+@functools.cache
+def make_sample_recorder(features: KernelFeatures):
+    """``(record_sample, write_sample)``: Warp functions that write sample ``col`` of column ``c``
+    and update its accumulators — from the column's arrays (one thread per column), or from sums
+    a kernel formed another way (``write_sample``, :func:`make_sample_writer`).
+
+    ``record_sample`` runs once per sample from inside the step loop; it is kept out of line
+    (``inline=False``, its state passed by value) so that its code does not share the step's
+    registers: inlined, the sample code made every step of the all-diagnostics kernel slower."""
+    f64 = wp.float64
+    NMAX = features.particle_max
+    UNIFORM = features.uniform_particles
+    sphere_terms, _, sums_add = make_sample_terms(features)
+    A_WO = features.slot("work_origin")
+    record_spheres = make_sphere_probes(features)
+    contact_work = make_contact_work(features)
+    write_sample = make_sample_writer(features)
+
     @wp.func
+    def column_sums(n: int, s: Any, ov: Any, vel: Any, force: Any, hist: Any, d0: Any, inv_m: Any, g: Any, half_dt: Any, d: Any,
+                    law_p: int, law_f: int, coef_p: Any, coef_f: Any):
+        """Bottom and top heights [m], Σy [m], Σv [m/s], Σv² [m²/s²] (velocities synchronised to
+        the sample time), the elastic energy [J] and the shifted velocity sums (``sums_add``) of
+        one column, summed over its spheres."""
+        y_bottom = f64(0.0)
+        y_top = f64(0.0)
+        sum_y = f64(0.0)
+        sum_v = f64(0.0)
+        sum_v2 = f64(0.0)
+        elastic = f64(0.0)
+        shifted = wp.vec3d()
+        for i in range(wp.static(NMAX)):
+            if wp.static(UNIFORM) or i < n:
+                gap, vs, el = sphere_terms(i, s, ov[i], vel[i], force[i], force[i + 1], hist[i], d0, inv_m, g, half_dt, d,
+                                           law_p, law_f, coef_p, coef_f)
+                y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_add(i, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic,
+                                                                                   shifted, gap, vs, el)
+        return y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted
+
+    @wp.func(inline=False)
     def record_sample(c: int, col: int, t_j: f64, n: int, s: Any, ov: Any, vel: Any, force: Any, hist: Any, d0: Any, yf: Any,
                       inv_m: Any, g: Any, half_dt: Any, d: Any, m64: f64, start: f64, law_p: int, law_f: int, coef_p: Any, coef_f: Any,
-                      ov_max: f64, collisions: f64, w_floor: f64, w_contact: f64,
+                      ov_max: f64, collisions: f64, w_floor: f64,
                       series: wp.array3d(dtype=f64), acc: wp.array2d(dtype=f64)):
         y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = column_sums(n, s, ov, vel, force, hist, d0, inv_m, g, half_dt, d,
                                                                               law_p, law_f, coef_p, coef_f)
+        w_contact = f64(0.0)
+        if wp.static(A_WO >= 0):
+            w_contact = contact_work(c, n, vel, sum_y, g, half_dt, m64, w_floor, acc)
         write_sample(c, col, t_j, n, y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted, f64(force[0]), f64(yf), f64(d), f64(g), m64, start,
                      ov_max, collisions, w_floor, w_contact, series, acc)
         if wp.static(record_spheres is not None):
             wp.static(record_spheres)(c, col, s, ov, vel, force, inv_m, g, half_dt, d, series)
 
     return record_sample, write_sample
+
+
+@functools.cache
+def make_contact_work(features: KernelFeatures):
+    """``contact_work(c, n, vel, sum_y, g, half_dt, m64, w_floor, acc) -> W_c``: the work [J] the
+    column's contacts have absorbed since the run began (elastic + dissipated), from the state at
+    a sample; it also stores W_c in the ``contact_work`` accumulator.
+
+    W_c = W_floor − E′ + E′(0) with E′ = ½mΣv² + mg(Σy − ½dt·Σv), v the step's own (half-step)
+    velocities [m/s] and y the heights [m] (``sum_y``).  The contact work of one leap-frog step,
+    dt·[F₀(v_floor − v̄₀) + Σᵢ Fᵢ(v̄ᵢ₋₁ − v̄ᵢ)] with v̄ a sphere's velocity at mid-kick, is, by
+    the kick, F₀v_floor·dt − ΔE′ in exact arithmetic: summed over the steps it telescopes to the
+    state function above (docs/physics.md §6), which costs nothing per step.  ``work_origin``
+    keeps E′(0) − W_floor(0) + W_c(0), set at the first sample.
+    """
+    f64 = wp.float64
+    NMAX = features.particle_max
+    UNIFORM = features.uniform_particles
+    GRAVITY = features.gravity
+    A_WC, A_WO = features.slot("contact_work"), features.slot("work_origin")
+
+    def contact_work(c: int, n: int, vel: Any, sum_y: f64, g: Any, half_dt: Any, m64: f64, w_floor: f64, acc: wp.array2d(dtype=f64)):
+        sum_v = f64(0.0)
+        sum_v2 = f64(0.0)
+        for i in range(wp.static(NMAX)):
+            if wp.static(UNIFORM) or i < n:
+                v = f64(vel[i])
+                sum_v = sum_v + v
+                sum_v2 = sum_v2 + v * v
+        energy = f64(0.5) * m64 * sum_v2
+        if wp.static(GRAVITY):
+            energy = energy + m64 * f64(g) * (sum_y - f64(half_dt) * sum_v)
+        origin = acc[A_WO, c]
+        if not wp.isfinite(origin):
+            origin = energy - w_floor + acc[A_WC, c]
+            acc[A_WO, c] = origin
+        work = w_floor - energy + origin
+        acc[A_WC, c] = work
+        return work
+
+    tag = f"{NMAX}_{'uniform' if UNIFORM else 'mixed'}_{features.precision}_{'g' if GRAVITY else 'nog'}_{A_WC}_{A_WO}"
+    return wp.func(contact_work, name=f"colsim_contact_work_{tag}")

@@ -73,20 +73,18 @@ class Layout(NamedTuple):
             and force f0 [N] (lane 0's).
         wave(c, lane, n, t, force, vel, threshold, front_velocity, particle_acc, held): wave arrival.
         record(c, lane, col, t_j, n, <state>, d0, f0, yf, inv_m, g, half_dt, d, d64, m64, start,
-            law_p, law_f, coef_p, coef_f, ov_max, collisions, collisions_before, w_floor,
-            w_contact, scratch, series, acc): write sample ``col`` and its accumulators.
+            law_p, law_f, coef_p, coef_f, ov_max, collisions, collisions_before, w_floor, scratch,
+            series, acc): write sample ``col`` and its accumulators (the contacts' work among them,
+            a function of the state and the floor's work ``w_floor``, sample.py).
         pulls(lane, n, force, repulsive_p, repulsive_f) -> int: 1 when a law that must only push
             pulls anywhere in the column.
         column_max(x) -> x: the maximum over the block (identity for one thread per column).
         broadcast(x) -> x: lane 0's value in every lane (identity for one thread per column).
-        kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor,
-            w_contact) -> sums: v += F dt/m − g dt (and the energy work); ``sums`` (float64 ×3)
-            are the step's energy work (w_contact plus this step's contact work [J]), momentum
-            and Σv² after the kick [m/s, m²/s²], for a layout that forms them in its kick loop
-            (the thread layout; zeros and unused elsewhere).
+        kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor, p_max,
+            p_v2): v += F dt/m − g dt (and the floor's work w_floor [J] += F₀·v_floor·dt, and the
+            momentum peak: the largest Σv [m/s] after a kick and Σv² [m²/s²] there).
         heights_before(c, lane, n, s, ov, d, d64, scratch) -> (ȳ, Δ) [m] before the drift.
-        drift(lane, n, s, ov, vel, vel_below, dtr, p_max, p_v2, sums): x += v dt in gap form (and
-            the momentum peak).
+        drift(lane, n, s, ov, vel, vel_below, dtr): x += v dt in gap form.
         heights_after(c, lane, n, s, ov, d, d64, scratch, mc_before, dil_before) -> (ȳ, Δ before,
             ȳ, Δ after) [m].
         finite(c, lane, n, s, ov, vel, scratch) -> int: 0 when s + Σ(v_i + δ_i) is not finite.
@@ -241,7 +239,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
         zero = real(0.0)
         (d, d64, inv_m, m64, g, dt, dtr, half_dt, kick_per_force, gravity_kick, steps, law_p, law_f, coef_p, coef_f,
          amp, omega, tau, period, start, taps, repulsive_p, repulsive_f, front_velocity, rot_cos, rot_sin) = column_constants(params, c)
-        ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max, p_v2, w_floor, w_contact, p_next = load_accumulators(c, acc)
+        ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max, p_v2, w_floor, p_next = load_accumulators(c, acc)
         collisions_before = f64(0.0)
         if wp.static(BLOCK):
             # per-lane shares: maxima start from the column's value, collisions count this chunk's separations
@@ -287,14 +285,14 @@ def make_advance(features: KernelFeatures, layout: Layout):
                 if k == 0:
                     record(c, lane, j - sample_begin, t_j, n, s, ov, vel, force, hist, touch, vel_below, force_above, d0, f0, yf, inv_m, g,
                            half_dt, d, d64, m64, start, law_p, law_f, coef_p, coef_f, ov_max, collisions, collisions_before, w_floor,
-                           w_contact, scratch, series, acc)
+                           scratch, series, acc)
                     resting = sample_checks(c, lane, n, j, t_j, sample_begin, sample_end, rest_window, resting, force, repulsive_p,
                                             repulsive_f, start, taps, period, tau, last_sep, series, acc)
                 if j == sample_last or resting != 0:
                     break
 
                 # ---- kick (v += a dt), drift (x += v dt) in gap form, Poincaré samples inside the step
-                sums = kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor, w_contact)
+                kick(lane, n, vel, force, force_above, vf, f0, kick_per_force, gravity_kick, dt, w_floor, p_max, p_v2)
                 poincare_now = int(0)
                 mc_before = f64(0.0)
                 dil_before = f64(0.0)
@@ -302,7 +300,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
                     if t_next < t + dt:
                         poincare_now = 1
                         mc_before, dil_before = heights_before(c, lane, n, s, ov, d, d64, scratch)
-                drift(lane, n, s, ov, vel, vel_below, dtr, p_max, p_v2, sums)
+                drift(lane, n, s, ov, vel, vel_below, dtr)
                 if wp.static(POINCARE):
                     if poincare_now == 1:
                         mc_before, dil_before, mc_after, dil_after = heights_after(c, lane, n, s, ov, d, d64, scratch, mc_before, dil_before)
@@ -321,6 +319,6 @@ def make_advance(features: KernelFeatures, layout: Layout):
 
         ov_max, collisions, last_sep = reduce(ov_max, collisions, collisions_before, last_sep)
         if lane == 0:
-            store_accumulators(c, acc, ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max, p_v2, w_floor, w_contact, p_next)
+            store_accumulators(c, acc, ov_max, collisions, last_sep, ff_max, ff_time, fc_end, p_max, p_v2, w_floor, p_next)
 
     return advance

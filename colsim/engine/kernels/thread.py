@@ -23,7 +23,7 @@ from typing import Any
 
 import warp as wp
 
-from .bookkeeping import FLAG_BITS_MAX, make_contact_flags, make_overlap_peak, make_step_sums
+from .bookkeeping import FLAG_BITS_MAX, make_contact_flags, make_momentum_peak, make_overlap_peak
 from .column_data import LocalState, local_state
 from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
@@ -196,10 +196,10 @@ def _thread_sample(features: KernelFeatures):
     def record(c: int, lane: int, col: int, t_j: f64, n: int, s: S, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH,
                vel_below: BELOW, force_above: ABOVE, d0: real, f0: real, yf: real, inv_m: real, g: real, half_dt: real, d: real,
                d64: f64, m64: f64, start: f64, law_p: int, law_f: int, coef_p: vec_c, coef_f: vec_c, ov_max: f64, collisions: f64,
-               collisions_before: f64, w_floor: f64, w_contact: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
+               collisions_before: f64, w_floor: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
                acc: wp.array2d(dtype=f64)):
         record_sample(c, col, t_j, n, s, ov, vel, force, hist, d0, yf, inv_m, g, half_dt, d, m64, start,
-                      law_p, law_f, coef_p, coef_f, ov_max, collisions, w_floor, w_contact, series, acc)
+                      law_p, law_f, coef_p, coef_f, ov_max, collisions, w_floor, series, acc)
 
     @wp.func
     def pulls(lane: int, n: int, force: FORCE, repulsive_p: int, repulsive_f: int):
@@ -225,51 +225,39 @@ def _thread_sample(features: KernelFeatures):
 
 
 def _thread_motion(features: KernelFeatures):
-    """``(kick, drift)``: v += a dt for every sphere, with the step's sums over spheres formed
-    from each sphere's kick (the energy work, the momentum and Σv², bookkeeping.py), then x += v dt
-    in gap form (with the momentum peak), in one thread."""
+    """``(kick, drift)``: v += a dt for every sphere (and the floor's work and the momentum peak),
+    then x += v dt in gap form, in one thread."""
     types = thread_types(features)
     real = types.real
     f64 = wp.float64
     S, OV, VEL, FORCE, HIST, TOUCH, BELOW, ABOVE = types.state
     velocity_kick = make_velocity_kick(features.gravity)
-    step_sums = make_step_sums(features)
+    momentum_peak = make_momentum_peak(features)
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
     ENERGY = "energy" in features.steps
     MOMENTUM = "momentum_peak" in features.steps
-    STEP_SUMS = ENERGY or MOMENTUM
 
     @wp.func
     def kick(lane: int, n: int, vel: VEL, force: FORCE, force_above: ABOVE, vf: real, f0: real, kick_per_force: real, gravity_kick: real,
-             dt: f64, w_floor: wp.ref[f64], w_contact: wp.ref[f64]):
-        w_step = w_contact
-        p_step = f64(0.0)
-        v2_step = f64(0.0)
-        vmid_below = real(0.0)
+             dt: f64, w_floor: wp.ref[f64], p_max: wp.ref[f64], p_v2: wp.ref[f64]):
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
-                dv = velocity_kick(force[i], force[i + 1], kick_per_force, gravity_kick)
-                if wp.static(STEP_SUMS):
-                    w_step, p_step, v2_step, vmid_below = step_sums(i, vel[i], dv, force[i], vf, vmid_below, dt, w_step, p_step, v2_step)
-                vel[i] = vel[i] + dv
+                vel[i] = vel[i] + velocity_kick(force[i], force[i + 1], kick_per_force, gravity_kick)
         if wp.static(ENERGY):
-            w_contact = w_step
+            # the floor's work; the contacts' work is a function of the state (sample.py)
             w_floor = w_floor + f64(f0) * f64(vf) * dt
-        return wp.vec3d(w_step, p_step, v2_step)
+        if wp.static(MOMENTUM):
+            peak, peak_v2 = momentum_peak(n, vel, f0, kick_per_force, gravity_kick, f64(p_max), f64(p_v2))
+            p_max = peak
+            p_v2 = peak_v2
 
     @wp.func
-    def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real, p_max: wp.ref[f64], p_v2: wp.ref[f64],
-              sums: wp.vec3d):
+    def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real):
         s = s + vel[0] * dtr
         for i in range(1, wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 ov[i] = ov[i] - (vel[i] - vel[i - 1]) * dtr
-        if wp.static(MOMENTUM):
-            # Σv and Σv² after the kick, formed in the kick loop (kick)
-            if sums[1] > p_max:
-                p_max = sums[1]
-                p_v2 = sums[2]
 
     return kick, drift
 
