@@ -38,7 +38,7 @@ from ...diagnostics import SPHERE_SERIES, series_base
 from .column_data import LocalState, local_state
 from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
-from .sample import make_sample_recorder, make_sample_terms, sample_needs
+from .sample import make_sample_recorder, make_sample_terms, sample_needs, sums_start
 from .skeleton import Layout, block_sync, finite_flag, make_advance, make_block_reductions, make_column_start
 from .structs import make_structs, real_type
 from .wave import make_sphere_wave_tracker
@@ -247,13 +247,7 @@ def _chain_sample(features: KernelFeatures, P: int):
                     scratch[R_GAP, i, c] = gap
                     scratch[R_VEL, i, c] = vs
                     scratch[R_EL, i, c] = el
-        y_bottom = f64(0.0)
-        y_top = f64(0.0)
-        sum_y = f64(0.0)
-        sum_v = f64(0.0)
-        sum_v2 = f64(0.0)
-        elastic = f64(0.0)
-        shifted = wp.vec3d()
+        y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_start()
         # (the reductions below synchronise the block after the scratch writes)
         block_sync()
         ov_column = wp.tile_extract(wp.tile_max(wp.tile(ov_max)), 0)

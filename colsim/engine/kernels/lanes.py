@@ -32,7 +32,7 @@ import warp as wp
 from ...diagnostics import SPHERE_SERIES, series_base
 from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
-from .sample import make_sample_recorder, make_sample_terms, sample_needs
+from .sample import make_sample_recorder, make_sample_terms, sample_needs, sums_start
 from .skeleton import Layout, block_sync, finite_flag, make_advance, make_block_reductions, make_column_start
 from .structs import make_structs, real_type
 
@@ -144,13 +144,7 @@ def _lanes_sample(features: KernelFeatures):
                d64: f64, m64: f64, start: f64, law_p: int, law_f: int, coef_p: vec_c, coef_f: vec_c, ov_max: f64, collisions: f64,
                collisions_before: f64, w_floor: f64, scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64),
                acc: wp.array2d(dtype=f64)):
-        y_bottom = f64(0.0)
-        y_top = f64(0.0)
-        sum_y = f64(0.0)
-        sum_v = f64(0.0)
-        sum_v2 = f64(0.0)
-        elastic = f64(0.0)
-        shifted = wp.vec3d()
+        y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_start()
         block_sync()
         if wp.static(NEED_SUMS):
             gap, vs, el = sphere_terms(lane, real(s), real(ov), real(vel), real(force), real(force_above), vec_h(hist), d0, inv_m, g, half_dt, d, law_p, law_f, coef_p, coef_f)

@@ -15,7 +15,7 @@ from ...diagnostics import SPHERE_SERIES, STOPPING_THRESHOLD, series_base
 from .features import KernelFeatures
 from .funcs import make_law_dispatch
 
-__all__ = ["make_sample_recorder", "make_sample_writer", "make_sample_terms", "make_contact_work", "sample_needs"]
+__all__ = ["make_sample_recorder", "make_sample_writer", "make_sample_terms", "make_contact_work", "sample_needs", "sums_start"]
 
 
 def sample_needs(features: KernelFeatures) -> tuple[bool, bool, bool]:
@@ -28,6 +28,14 @@ def sample_needs(features: KernelFeatures) -> tuple[bool, bool, bool]:
     v_slots = {"ke_max", "scaled_max", "mech_start"}
     return (bool(y & set(names) or y_slots & set(slots)), bool(v & set(names) or v_slots & set(slots)),
             bool({"elastic_energy", "total_energy"} & set(names) or "elastic_start" in slots))
+
+
+@wp.func
+def sums_start():
+    """The column sums of ``sums_add`` before the first sphere: bottom and top heights, Σy, Σv,
+    Σv², the elastic energy and the shifted velocity sums, all zero."""
+    zero = wp.float64(0.0)
+    return zero, zero, zero, zero, zero, zero, wp.vec3d()
 
 
 @functools.cache
@@ -282,13 +290,7 @@ def make_sample_recorder(features: KernelFeatures):
         """Bottom and top heights [m], Σy [m], Σv [m/s], Σv² [m²/s²] (velocities synchronised to
         the sample time), the elastic energy [J] and the shifted velocity sums (``sums_add``) of
         one column, summed over its spheres."""
-        y_bottom = f64(0.0)
-        y_top = f64(0.0)
-        sum_y = f64(0.0)
-        sum_v = f64(0.0)
-        sum_v2 = f64(0.0)
-        elastic = f64(0.0)
-        shifted = wp.vec3d()
+        y_bottom, y_top, sum_y, sum_v, sum_v2, elastic, shifted = sums_start()
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 gap, vs, el = sphere_terms(i, s, ov[i], vel[i], force[i], force[i + 1], hist[i], d0, inv_m, g, half_dt, d,
