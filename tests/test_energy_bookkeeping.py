@@ -19,14 +19,16 @@ DT = 2.0e-6
 """Time step [s] of the every-step run (record.interval = dt: one sample per step)."""
 
 
-def drop(particles, g: float, duration: float, precision: str = "float64", integrator: str = "leapfrog", **record) -> colsim.Scene:
-    """Spheres 8 mm, 2 g, just touching, all falling at 0.316 m/s onto the fixed floor (Walton–Braun, e = 0.95)."""
+def drop(particles, g: float, duration: float, precision: str = "float64", integrator: str = "leapfrog", run: dict | None = None,
+         **record) -> colsim.Scene:
+    """Spheres 8 mm, 2 g, just touching, all falling at 0.316 m/s onto the fixed floor (Walton–Braun, e = 0.95);
+    ``run`` adds [run] settings, ``record`` is the [record] table."""
     sweep = {"column.particles": list(particles)} if len(particles) > 1 else {}
     return colsim.Scene.from_dict(dict(
         column={"particles": particles[0], "diameter": 0.008, "mass": 0.002},
         contact={"law": "walton_braun", "k1": 2.8e5, "restitution": 0.95},
         floor={"motion": "fixed"}, gravity={"g": g}, initial={"state": "drop", "velocity": -0.316},
-        run={"duration": duration, "precision": precision, "integrator": integrator, "threads": 1, "device": "cpu", **record.pop("run", {})},
+        run={"duration": duration, "precision": precision, "integrator": integrator, "threads": 1, "device": "cpu", **(run or {})},
         record=record, sweep=sweep))
 
 

@@ -22,7 +22,7 @@ each, and cost as much as the step itself.  Here:
   only at a step that raises the peak.
 
 The contacts' work is not kept per step at all: it is a function of the state and the floor's
-work (``make_sample_recorder`` in sample.py), formed at the samples.
+work (``make_contact_work`` in sample.py), formed at the samples.
 
 The first two are only for columns whose particle loops are unrolled (:data:`.features.UNROLL_PARTICLES_MAX`);
 longer columns keep the plain loops.
@@ -127,8 +127,8 @@ def make_momentum_peak(features: KernelFeatures):
     ``gravity_kick`` = g·dt; the contacts' forces between spheres cancel), so a step with
     F₀·dt/m ≤ N·g·dt cannot raise it.  Without gravity the momentum is constant once the floor
     contact ends while the contacts inside the column still trade energy; Σv would then wander by
-    its rounding along that plateau and pick any step of it (e_eff moved by up to 5e-4 for
-    N ≥ 10 with the summation order); this way the peak is the plateau's first step.  Only those
+    its rounding along that plateau and pick any step of it (e_eff of float32 and float64 differed
+    by up to 5.5e-4 for N ≥ 7); this way the peak is the plateau's first step.  Only those
     steps form Σv, and only a new peak forms Σv²; each sum runs sphere 0 first in float64.
     """
     f64 = wp.float64
