@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from colsim.io.hdf5 import ResultsFile
+from colsim.io.results_file import ResultsFile
 from colsim.plots.keys import column_key
 from colsim.plots.series import envelope
 

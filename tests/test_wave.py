@@ -204,7 +204,7 @@ def test_every_panel_of_the_wave_force_figure_has_its_time_axis_labelled(wave):
     """The panels do not share their time range, so each needs its own x label (the top one had none)."""
     from matplotlib.figure import Figure
 
-    from colsim.io.hdf5 import read_results
+    from colsim.io.results_file import read_results
     from colsim.plots.wave import draw_force_vs_time
 
     results = read_results(wave.output)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SceneError
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from ..contact.registry import load_plugin
 from ..engine.result import Result
 from ..scene.scene import Scene

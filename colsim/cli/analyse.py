@@ -18,7 +18,7 @@ from rich.text import Text
 from ..analysis.recorded import Recorded
 from ..analysis.sweep_fits import FIT_KINDS, fit_sweep, regime_rows
 from ..errors import SceneError
-from ..io.hdf5 import read_results
+from ..io.results_file import read_results
 from ..ui import make_console, show
 from ..ui.analyse import render_fits, render_regimes
 from .common import output_path, parse_columns

@@ -123,7 +123,7 @@ def output_path(text: str, *, option: str) -> Path:
 
 def write_plots(results_path: Path, kinds: Sequence[str]) -> list[Path]:
     """Draw ``kinds`` for every column of a results file, beside it as ``<stem>_<kind>.png``."""
-    from ..io.hdf5 import read_results
+    from ..io.results_file import read_results
     from ..plots import plot
 
     from .outputs import IMAGE, check_outputs

@@ -10,7 +10,7 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
-from ..io.hdf5 import ResultsFile, read_results, verify_results
+from ..io.results_file import ResultsFile, read_results, verify_results
 from ..ui import RunSummary, make_console, render_summary, show
 
 __all__ = ["register", "info"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..io.hdf5 import read_results
+from ..io.results_file import read_results
 from ..plots import plot as draw
 from ..plots import plot_kinds
 from ..errors import SceneError

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..scene.devices import DEVICE_HELP
 from ..io.checkpoint import load_checkpoint
-from ..io.hdf5 import read_results
+from ..io.results_file import read_results
 from ..ui import RunSummary
 from .common import add_plugin_option, load_plugins, output_path
 from ..io.shards import read_shard_checkpoints

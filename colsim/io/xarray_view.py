@@ -30,7 +30,7 @@ import numpy as np
 
 from ..diagnostics import PARTICLE_SUMMARIES, SERIES, SUMMARIES, series_base
 from ..engine.ensemble import by_member
-from .hdf5 import read_results
+from .results_file import read_results
 
 __all__ = ["open_results"]
 

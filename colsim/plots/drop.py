@@ -18,7 +18,7 @@ import numpy as np
 
 from ..analysis.drop import DISSERTATION_DROP, DropReport, drop_report
 from ..errors import SceneError
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from ..scene.shorttime import DROP_SERIES, DROP_SUMMARIES
 from .registry import PlotKind, register_plot_kind
 from .results_model import results_model

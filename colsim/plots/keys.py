@@ -17,7 +17,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 
 __all__ = ["ColumnKey", "column_key", "add_key", "LEGEND_COLUMNS_MAX", "PHYSICAL_NAMES", "quantity_name", "quantity_label"]
 

@@ -30,7 +30,7 @@ from ..analysis.sweep_fits import FIT_KINDS, map_parameter, regime_rows
 from ..analysis.collisions import BIN_WIDTH, collision_counts
 from ..analysis.regimes import regime_boundaries
 from ..errors import SceneError
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from .keys import quantity_name
 from .registry import PlotKind, register_plot_kind
 from .series import Panel, series_kind

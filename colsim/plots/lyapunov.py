@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.chaos_onset import lyapunov_onset
 from ..analysis.recorded import Recorded
 from ..analysis.regimes import regime_boundaries
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from .longtime_kinds import AXIS_LABELS, swept_axis
 from .registry import PlotKind, register_plot_kind
 

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..diagnostics import series_base
 from ..errors import SceneError
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 
 __all__ = ["PlotKind", "register_plot_kind", "plot_kinds", "get_plot_kind", "plot"]
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from ..engine.model import Model, build_model
 from ..contact.registry import load_plugin
 from ..scene.scene import Scene

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..diagnostics import OVERLAP_FLAG_LIMIT
 from ..errors import SceneError
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from .registry import PlotKind, register_plot_kind
 
 if TYPE_CHECKING:

@@ -20,7 +20,7 @@ import numpy as np
 from ..analysis.wave import WaveReport, mid_chain, middle_half, pairwise_speeds, theory_speed, theory_speed_force, wave_report
 from ..diagnostics import series_base
 from ..errors import SceneError
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from ..engine.model import Model
 from ..scene.shorttime import WAVE_SUMMARIES
 from .registry import PlotKind, register_plot_kind

@@ -23,7 +23,7 @@ from rich.text import Text
 
 from ..diagnostics import FLAG_SUMMARIES
 from ..engine.ensemble import ESTIMATOR, SENSITIVE_FRACTION, Statistic, by_member, format_statistic, statistics
-from ..io.hdf5 import ResultsFile
+from ..io.results_file import ResultsFile
 from ..engine.result import Result, unit_of
 from .progress import format_count, format_duration
 
