@@ -268,13 +268,25 @@ def main() -> None:
     table(record)
 
 
-def wave_cli(out: Path, n_wave: int, device: str) -> dict:
-    """Time ``colsim wave --set column.particles=N`` end to end (compile, run, analysis, files)."""
+WAVE_PACE = 1.1 / 10_000
+"""Simulated time [s] per bead that lets the slowest front of the built-in wave scene (bilinear,
+94.66 m/s over 8 mm beads) reach the top sphere, with the margin ``colsim wave`` itself proposes."""
+
+
+def wave_cli(out: Path, n_wave: int, device: str, timeout: float = 150.0) -> dict:
+    """Time ``colsim wave --set column.particles=N`` end to end (compile, run, analysis, files),
+    long enough for every front to reach the top sphere (one sample per 10 µs)."""
+    duration = WAVE_PACE * n_wave
+    command = [sys.executable, "-m", "colsim", "wave", "--set", f"column.particles={n_wave}", "--set", f"run.duration={duration:g}",
+               "--set", "record.interval=1e-5", "--device", device, "--no-plots", "-q", "-o", str(out / "wave.h5"), "--json", str(out / "wave.json")]
     t0 = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "colsim", "wave", "--set", f"column.particles={n_wave}", "--device", device, "--no-plots", "-q",
-                           "-o", str(out / "wave.h5"), "--json", str(out / "wave.json")], capture_output=True, text=True, timeout=300)
+    try:
+        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+        code, tail = done.returncode, done.stderr[-2000:]
+    except subprocess.TimeoutExpired as exc:
+        code, tail = None, f"timed out after {timeout:g} s; " + (exc.stderr or b"")[-1500:].decode(errors="replace")
     (out / "wave.h5").unlink(missing_ok=True)
-    return {"particles": n_wave, "seconds": time.perf_counter() - t0, "returncode": done.returncode, "stderr_tail": done.stderr[-2000:]}
+    return {"particles": n_wave, "duration": duration, "seconds": time.perf_counter() - t0, "returncode": code, "stderr_tail": tail}
 
 
 def table(record: dict) -> None:

@@ -211,3 +211,29 @@ def test_every_panel_of_the_wave_force_figure_has_its_time_axis_labelled(wave):
     figure = Figure()
     draw_force_vs_time(figure, results, list(range(results.column_count)))
     assert len(figure.axes) >= 2 and all(ax.get_xlabel() == "time t [ms]" for ax in figure.axes)
+
+
+def test_a_run_too_short_for_the_chain_says_how_far_the_front_got_and_how_long_would_cover_it(tmp_path):
+    """At 0.8 ms the bilinear front (94.66 m/s) has crossed about 9 of 40 spheres, short of the middle
+    half (spheres 11–30): its column speed is NaN, not a crash, and the warning's duration, run
+    again, brings the front to the top sphere of every column."""
+    import re
+
+    for name in ("short", "again"):
+        (tmp_path / name).mkdir()
+    short = run_command(tmp_path / "short", "wave", "--set", "run.duration=8e-4")
+    assert short.code == 0 and "Traceback" not in short.err, short.err
+    bilinear = _columns(short, "walton_braun")
+    assert all(c["speed"] is None and not c["arrived"] and 1 <= c["reached"] < 11 for c in bilinear), bilinear
+    assert all(c["reached_time"] <= 8e-4 for c in bilinear)
+    assert all(p.with_name(f"{p.stem}_{kind}.png").read_bytes().startswith(PNG) for p in (short.output,)
+               for kind in ("wave-speed", "wave-strength", "wave-force"))
+    match = re.search(r"--set run\.duration=([0-9.e+-]+) covers the chain", short.err)
+    assert match and "did not reach the top sphere" in short.err, short.err
+    needed = float(match.group(1))
+    crossing = 40 * D / (D * math.sqrt(K1 / M))  # the linear chain's front over 40 spheres [s]
+    assert crossing < needed < 2.5 * crossing
+    again = run_command(tmp_path / "again", "wave", "--set", f"run.duration={needed}")
+    assert again.code == 0 and all(c["arrived"] for c in again.data["columns"]), again.err
+    assert "did not reach" not in again.err
+    assert all(c["speed"] is not None for c in again.data["columns"])

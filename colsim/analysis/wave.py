@@ -57,7 +57,12 @@ from .wave_speeds import (DISSERTATION_WAVE, EquivalentStiffness, chain_speed, c
 
 __all__ = ["pairwise_speeds", "chain_speed", "middle_half", "upper_half", "front_speed", "mean_pairwise_speed", "mid_chain",
            "contact_is_leading", "strength_exponent", "hertz_stiffness", "equivalent_stiffness", "linear_chain_speed", "WaveColumn", "WaveGroup", "WaveReport",
-           "wave_report", "wave_comparison", "theory_speed", "theory_speed_force", "EquivalentStiffness", "equivalent_stiffness_report", "DISSERTATION_WAVE"]
+           "wave_report", "wave_comparison", "DURATION_MARGIN", "theory_speed", "theory_speed_force", "EquivalentStiffness", "equivalent_stiffness_report", "DISSERTATION_WAVE"]
+
+
+DURATION_MARGIN = 1.25
+"""Factor on the extrapolated crossing time in :meth:`WaveReport.duration_needed` (the front's pace
+near the floor, where it forms, is not its pace along the chain)."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,8 @@ class WaveColumn:
         theory: the law's theoretical speed at ``pulse_velocity`` (velocity form) [m/s] (NaN
             without one).  theory_force: the same theory at ``contact_force`` (force form) [m/s].
         arrived: every sphere saw the main front.  flagged: any of FLAG_SUMMARIES (overlap above 0.02 d, non-finite, pulling force).
+        reached: the highest sphere (1-based) the main front reached, 0 for none; reached_time:
+            when [s] (NaN for none).
     """
 
     column: int
@@ -107,6 +114,8 @@ class WaveColumn:
     theory_force: float
     arrived: bool
     flagged: bool
+    reached: int = 0
+    reached_time: float = math.nan
 
     @property
     def ratio(self) -> float:
@@ -190,6 +199,16 @@ class WaveReport:
     threshold: float
     comparison: tuple[Comparison, ...] = ()
 
+    def duration_needed(self, margin: float = DURATION_MARGIN) -> float | None:
+        """A run.duration [s] long enough for the main front to reach the top sphere of every
+        column, from the pace each column's front kept up to the highest sphere it reached
+        (``reached_time``/``reached`` per sphere, times N, times ``margin``); None when every front
+        arrived or none reached a sphere (nothing to extrapolate)."""
+        late = [c for c in self.columns if not c.arrived and c.reached > 0 and math.isfinite(c.reached_time)]
+        if not late:
+            return None
+        return margin * max(c.reached_time / c.reached * c.particles for c in late)
+
     def to_json(self) -> dict[str, Any]:
         """One record per column, the strength dependence per law variant, the comparison rows."""
         return {"threshold": self.threshold, "columns": [column.to_json() for column in self.columns],
@@ -224,6 +243,7 @@ def wave_report(model: Model, summary: dict[str, np.ndarray]) -> WaveReport:
         k = mid_chain(n)
         first, last = middle_half(n)
         flagged = any(name in summary and summary[name][c] > 0 for name in FLAG_SUMMARIES)
+        reached = int(np.flatnonzero(np.isfinite(front))[-1]) + 1 if np.isfinite(front).any() else 0
         columns.append(WaveColumn(
             column=c, law=model.laws[model.law_pair[c]].name, variant=variants[c], strength=float(model.floor_amplitude[c] / d),
             drive_speed=float(model.floor_amplitude[c] * model.floor_omega[c]), particles=n, diameter=d, mass=float(model.mass[c]), sphere=k + 1,
@@ -232,7 +252,8 @@ def wave_report(model: Model, summary: dict[str, np.ndarray]) -> WaveReport:
             contact_leading=contact_is_leading(float(summary["contact_force_peak_time"][c, k + 1]), arrival, front, k),
             speed_threshold=chain_speed(arrival, d), speed_front_chain=chain_speed(front, d), speed_upper=mean_pairwise_speed(front, d, upper_half(n)),
             speed=front_speed(front, d, middle_half(n)), theory=float(theory_speed(model, c, velocity[k])),
-            theory_force=float(theory_speed_force(model, c, contact[k + 1])), arrived=bool(np.all(np.isfinite(front))), flagged=flagged))
+            theory_force=float(theory_speed_force(model, c, contact[k + 1])), arrived=bool(np.all(np.isfinite(front))), flagged=flagged,
+            reached=reached, reached_time=float(front[reached - 1]) if reached else math.nan))
     groups = []
     for variant in dict.fromkeys(variants):
         members = [col for col in columns if col.variant == variant]

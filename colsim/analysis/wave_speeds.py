@@ -52,10 +52,15 @@ def upper_half(count: int) -> tuple[int, int]:
 
 def front_speed(times: np.ndarray, diameter: float, span: tuple[int, int]) -> LinearFit:
     """Slope [m/s] of the sphere position k·d against its arrival time over ``span`` (0-based,
-    inclusive): the front's speed, with a 95% interval."""
+    inclusive): the front's speed, with a 95% interval.  Spheres the front never reached (NaN
+    times) are left out; with fewer than two reached the fit is NaN (``points`` says how many)."""
     first, last = span
     k = np.arange(first, last + 1)
-    return fit_line(np.asarray(times, dtype=float)[first:last + 1], k * diameter)
+    times = np.asarray(times, dtype=float)[first:last + 1]
+    reached = int(np.count_nonzero(np.isfinite(times)))
+    if reached < 2 or np.ptp(times[np.isfinite(times)]) == 0:
+        return LinearFit(math.nan, math.nan, math.nan, math.nan, math.nan, reached)
+    return fit_line(times, k * diameter)
 
 
 def mean_pairwise_speed(times: np.ndarray, diameter: float, span: tuple[int, int]) -> float:

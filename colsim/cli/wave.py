@@ -12,6 +12,7 @@ the tables as data; three figures are written beside the results file.
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -31,7 +32,7 @@ from .drop import parse_sizes
 from .run import EXIT_INTERRUPTED
 from .study import finish_study, run_study
 
-__all__ = ["register", "wave", "WAVE_PLOTS"]
+__all__ = ["register", "wave", "short_run_warning", "WAVE_PLOTS"]
 
 WAVE_PLOTS = ("wave-speed", "wave-strength", "wave-force")
 """Figures ``colsim wave`` writes beside its results file."""
@@ -77,6 +78,8 @@ def wave(args: argparse.Namespace) -> int:
     if run is None:
         return EXIT_INTERRUPTED
     report = wave_report(run.result.info.model, run.result.summary)
+    if (warning := short_run_warning(report, scene.run.duration)) is not None:
+        print(f"colsim wave: {warning}", file=sys.stderr)
     plots = [] if args.no_plots else write_plots(run.output, WAVE_PLOTS)
     measured = _equivalent_speed(run.result, report, equivalent)
     data = {**report.to_json(),
@@ -85,6 +88,24 @@ def wave(args: argparse.Namespace) -> int:
     if equivalent is not None:
         tables.extend((render_equivalent_stiffness(equivalent, measured), Text("")))
     return finish_study(args, run, data, plots, tables)
+
+
+def short_run_warning(report: WaveReport, duration: float) -> str | None:
+    """What to say when the main front did not reach the top sphere of every column within the
+    run (None when it did): how far it got, what that leaves of the speeds, and a run.duration that
+    would cover the chain at the pace the front kept."""
+    late = [c for c in report.columns if not c.arrived]
+    if not late:
+        return None
+    lo, hi = min(c.reached for c in late), max(c.reached for c in late)
+    got = f"sphere {lo}" if lo == hi else f"spheres {lo} to {hi}"
+    text = (f"the main front did not reach the top sphere in {len(late)} of {len(report.columns)} columns within run.duration = {duration:g} s "
+            f"(it got as far as {got} of {late[0].particles}); their column speeds (‡) use only the spheres it reached in the middle half, "
+            "and are nan where fewer than two.")
+    needed = report.duration_needed()
+    if needed is not None:
+        text += f" At the pace it kept, --set run.duration={float(f'{needed:.2g}'):g} covers the chain."
+    return text
 
 
 def _spheres(text: str, particles: int) -> list[int]:

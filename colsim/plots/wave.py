@@ -72,7 +72,8 @@ def draw_speed_along_chain(figure: "Figure", results: ResultsFile, columns: Sequ
             ax.plot(k, front, color=colors[c], linewidth=1.2, label=f"a/d = {col.strength:g}")
             ax.plot(k, threshold, color=colors[c], linewidth=0.8, linestyle=":")
             ax.plot([1, n - 1], [col.theory] * 2, color=colors[c], linewidth=0.8, linestyle="--")
-            top = max(top, float(np.nanmax(front)), col.theory if np.isfinite(col.theory) else 0.0)
+            measured = front[np.isfinite(front)]
+            top = max(top, float(measured.max()) if measured.size else 0.0, col.theory if np.isfinite(col.theory) else 0.0)
         first, last = middle_half(report.columns[members[0]].particles)
         ax.axvspan(first + 0.5, last + 0.5, color="0.9", zorder=0)
         ax.set_ylim(0.0, 1.5 * top)
@@ -109,12 +110,15 @@ def draw_speed_vs_strength(figure: "Figure", results: ResultsFile, columns: Sequ
             line = ax.errorbar(amplitude, speed, yerr=speed_error, xerr=[amplitude - lo, hi - amplitude], linestyle="none", marker=marker,
                                markersize=4, elinewidth=0.7, capsize=1.5, label=variant)[0]
             color = line.get_color()
-            if fit is not None and len(amplitude) > 1:
-                grid = np.geomspace(amplitude.min(), amplitude.max(), 50)
+            span_fit = _positive_span(amplitude)
+            if fit is not None and span_fit is not None:
+                grid = np.geomspace(*span_fit, 50)
                 theory_text = "" if theory is None else f", theory {theory:.4g}"
                 ax.plot(grid, np.exp(fit(np.log(grid))), color=color, linewidth=0.8, label=f"fit p = {fit.slope:.4g} ± {fit.slope_error:.2g}{theory_text}")
-            grid = np.geomspace(lo.min(), hi.max(), 50)
-            ax.plot(grid, theory_at(model, members[0], grid), color=color, linestyle="--", linewidth=0.8, alpha=0.8)
+            span_theory = _positive_span(np.concatenate([lo, hi]))
+            if span_theory is not None:
+                grid = np.geomspace(*span_theory, 50)
+                ax.plot(grid, theory_at(model, members[0], grid), color=color, linestyle="--", linewidth=0.8, alpha=0.8)
             ratio = np.array([getattr(c, ratio_name) for c in cols])
             below.errorbar(amplitude, ratio, yerr=ratio * speed_error / speed, linestyle="-", linewidth=0.6, marker=marker, markersize=4,
                            elinewidth=0.7, capsize=1.5, color=color)
@@ -135,6 +139,16 @@ def draw_speed_vs_strength(figure: "Figure", results: ResultsFile, columns: Sequ
     ratio_f.set_title("force form V(F_m)", fontsize="x-small", pad=2)
     figure.suptitle(f"{results.scene_name}: wave speed against the leading pulse's amplitude at mid-chain (dashed: the law's theory)\n"
                     "bars: the speed's 95% interval and the amplitude's range over the middle half, where the speed is measured", fontsize="small")
+
+
+def _positive_span(values: np.ndarray) -> tuple[float, float] | None:
+    """(smallest, largest) of the finite positive ``values`` for a log axis: None when fewer than
+    two distinct ones (a pulse that did not reach mid-chain leaves NaN or 0)."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values) & (values > 0)]
+    if values.size == 0 or values.min() == values.max():
+        return None
+    return float(values.min()), float(values.max())
 
 
 def recorded_spheres(results: ResultsFile, quantity: str = "sphere_force") -> list[int]:
