@@ -183,6 +183,12 @@ def test_the_wave_experiment_refuses_scenes_it_does_not_fit(tmp_path, capsys):
     for bad in ("0,20", "1,41", "x"):
         result = colsim_cli(capsys, "wave", "--spheres", bad, "--device", "cpu")
         assert result.code == 2 and "--spheres" in result.err and "Traceback" not in result.err, bad
+    with pytest.raises(SceneError, match=r"--strength = 0.0: a tap amplitude a/d > 0"):
+        wave_scene(scene, strengths=[0.0, 0.5])
+    with pytest.raises(SceneError, match=r"floor.amplitude = 0.0: a tap amplitude a/d > 0"):
+        wave_scene(scene.with_value("sweep.floor.amplitude", [0.0, 0.5]))
+    result = colsim_cli(capsys, "wave", "--strength", "0", "--device", "cpu")
+    assert result.code == 2 and "--strength = 0.0" in result.err and "Traceback" not in result.err
     hertz_only = wave_scene(scene, laws=["hertz"], strengths=[0.1])
     assert hertz_only.column_count == 1 and dict(hertz_only.contact.parameters) == {"youngs_modulus": E, "poisson_ratio": NU}
 

@@ -98,9 +98,11 @@ def short_run_warning(report: WaveReport, duration: float) -> str | None:
     if not late:
         return None
     lo, hi = min(c.reached for c in late), max(c.reached for c in late)
-    got = f"sphere {lo}" if lo == hi else f"spheres {lo} to {hi}"
+    got = f"as far as sphere {lo}" if lo == hi else f"as far as spheres {lo} to {hi}"
+    if hi == 0:
+        got = "to no sphere"
     text = (f"the main front did not reach the top sphere in {len(late)} of {len(report.columns)} columns within run.duration = {duration:g} s "
-            f"(it got as far as {got} of {late[0].particles}); their column speeds (‡) use only the spheres it reached in the middle half, "
+            f"(it got {got} of {late[0].particles}); their column speeds (‡) use only the spheres it reached in the middle half, "
             "and are nan where fewer than two.")
     needed = report.duration_needed()
     if needed is not None:

@@ -93,7 +93,11 @@ def wave_scene(scene: Scene, *, laws: Sequence[str] = (), strengths: Sequence[fl
     if scene.gravity.g != 0:
         raise SceneError("gravity.g", scene.gravity.g, "0 for the wave command: all contact forces are zero before the tap (§3.2)")
     laws = list(dict.fromkeys(laws or swept_values(scene, "contact.law")))
+    field = "--strength" if strengths else "floor.amplitude"
     strengths = list(strengths or swept_values(scene, "floor.amplitude"))
+    for value in strengths:
+        if not float(value) > 0:
+            raise SceneError(field, value, "a tap amplitude a/d > 0: without one the floor sends no pulse")
     variants: list[tuple[str, float | None]] = [(law, None) for law in laws] + [("walton_braun", float(k)) for k in extra_k1]
     names = list(dict.fromkeys(law for law, _ in variants))
     data = scene.to_dict()
