@@ -21,6 +21,7 @@ pauses inside its chunk, in its own thread, to renormalise its pairs.
 
 from __future__ import annotations
 
+import threading
 import time as _time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -35,8 +36,30 @@ from .model import Model
 from .result import DeviceShare
 from .state import HostState, State, join_arrays, split_arrays
 
-__all__ = ["ColumnShards", "thread_count", "share_counts", "split_columns", "advance_shard", "device_weights", "measure_speeds", "same_kind",
+__all__ = ["ColumnShards", "thread_count", "cpu_stack_bytes", "run_with_stack", "STACK_PLAIN", "share_counts", "split_columns", "advance_shard", "device_weights", "measure_speeds", "same_kind",
            "CALIBRATION_COLUMNS", "CALIBRATION_WORK"]
+
+STACK_PLAIN = 4 << 20
+"""Stack [bytes] a CPU shard may need and still run in a thread of the default size (Linux gives
+the main thread and glibc every new thread 8 MiB); above it the shards run in threads started with
+:func:`cpu_stack_bytes`."""
+STACK_FIXED, STACK_PER_SPHERE, STACK_PER_HISTORY = 265_000, 84, 24
+"""The one-thread kernel's stack frame on the CPU for a column longer than
+:data:`~colsim.engine.kernels.features.UNROLL_PARTICLES_MAX` (state in per-thread arrays): about
+265 kB plus 84 bytes per sphere, measured with ``objdump`` for the default scene's float64
+Walton–Braun kernel at N = 2,000 and 100,000 (432,888 and 8,664,888 bytes), with up to three copies
+of each further history value (8 bytes) assumed."""
+
+
+def cpu_stack_bytes(features: KernelFeatures) -> int:
+    """Stack [bytes] a CPU thread needs to run the kernel of ``features``: twice the one-thread
+    kernel's estimated frame (:data:`STACK_FIXED` …) for a column of per-thread arrays, 0 for an
+    unrolled one (its state is in registers) and for the tile kernels."""
+    if features.unrolled or features.kernel != "thread":
+        return 0
+    per_sphere = STACK_PER_SPHERE + STACK_PER_HISTORY * max(0, features.history_size - 1)
+    return 2 * (STACK_FIXED + features.particle_max * per_sphere)
+
 
 CALIBRATION_COLUMNS = {"cpu": 256, "cuda": 65536}
 """Columns of the calibration launch, by device kind: enough to fill the device (a GPU needs tens of
@@ -202,7 +225,10 @@ class ColumnShards:
                        for cols, dev in zip(self.columns, self.devices)]
         # Warp's CPU tile kernels (lanes, chain) must never run two at once (see thread_count): their CPU shards take turns
         serial = features.kernel in ("lanes", "chain") and any(dev.startswith("cpu") for dev in self.devices)
-        self._pool = None if single or serial else ThreadPoolExecutor(len(self.columns), thread_name_prefix="colsim-shard")
+        # a long column's per-thread arrays can outgrow a default thread's stack (N ≈ 10⁵ needs ~9 MB)
+        stack = cpu_stack_bytes(features) if any(dev.startswith("cpu") for dev in self.devices) else 0
+        self._stack = stack if stack > STACK_PLAIN else 0
+        self._pool = None if single or serial or self._stack else ThreadPoolExecutor(len(self.columns), thread_name_prefix="colsim-shard")
         self._buffers: list = []
         self._work = [float(np.sum(launcher.model.particle_count.astype(float) * launcher.model.steps_per_sample)) for launcher in self.launchers]
         self._sample_count = model.sample_count
@@ -239,7 +265,9 @@ class ColumnShards:
         begin = self.sample_index
         jobs = [(k, launcher, state, end, buffer, stops, between)
                 for k, (launcher, state, buffer) in enumerate(zip(self.launchers, self.states, self._buffers))]
-        if self._pool is None:
+        if self._stack:
+            done = run_with_stack(_advance_with_stops, jobs, self._stack)
+        elif self._pool is None:
             done = [_advance_with_stops(*job) for job in jobs]
         else:
             done = [future.result() for future in [self._pool.submit(_advance_with_stops, *job) for job in jobs]]
@@ -281,6 +309,39 @@ class ColumnShards:
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown()
+
+
+_STACK_LOCK = threading.Lock()
+
+
+def run_with_stack(function: Callable, jobs: Sequence[tuple], stack: int) -> list:
+    """``[function(*job) for job in jobs]``, the jobs side by side, each in a thread of its own
+    started with ``stack`` bytes of stack; a job's exception is raised here, after every thread
+    has finished."""
+    results: list = [None] * len(jobs)
+    errors: list[BaseException] = []
+
+    def work(k: int, job: tuple) -> None:
+        try:
+            results[k] = function(*job)
+        except BaseException as error:  # re-raised in the calling thread
+            errors.append(error)
+
+    threads = []
+    for k, job in enumerate(jobs):
+        with _STACK_LOCK:  # threading.stack_size is process-wide: set it only around this start
+            previous = threading.stack_size(stack)
+            try:
+                thread = threading.Thread(target=work, args=(k, job), name=f"colsim-shard-{k}", daemon=True)
+                thread.start()
+            finally:
+                threading.stack_size(previous)
+        threads.append(thread)
+    for thread in threads:
+        thread.join()
+    if errors:
+        raise errors[0]
+    return results
 
 
 def _advance_with_stops(shard: int, launcher: ChunkLauncher, state: State, end: int, buffer: wp.array, stops: Sequence[int],

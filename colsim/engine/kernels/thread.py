@@ -91,7 +91,9 @@ def _thread_bookkeeping(features: KernelFeatures):
     COLLISIONS = "collisions" in features.steps
     OVERLAP_TREE = OVERLAP and features.unrolled
     FLAG_BITS = flag_bits(features)
-    overlap_peak = make_overlap_peak(features)
+    # the tree has 2N − 1 functions: built only for the unrolled columns that use it (at N = 10⁵
+    # building it took minutes of Python before anything compiled)
+    overlap_peak = make_overlap_peak(features) if OVERLAP_TREE else None
     _, _, separations = make_contact_flags(features)
 
     @wp.func
