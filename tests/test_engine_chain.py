@@ -11,7 +11,7 @@ import pytest
 import colsim
 from colsim.engine.kernels import chain
 from colsim.engine.kernels.chain import chain_shape, chain_unsupported
-from colsim.engine.launch import chain_pays_off, choose_kernel
+from colsim.engine.launch import CHAIN_AUTO_LOCAL_PARTICLES, chain_pays_off, choose_kernel
 from colsim.engine.runner import prepare
 from colsim.scene.shorttime import wave_scene
 from conftest import scene
@@ -72,6 +72,8 @@ def test_chain_shape_holds_every_sphere():
 def test_auto_picks_chain_only_for_long_columns_that_leave_the_card_idle():
     assert chain_pays_off(20, 1000, 132) and chain_pays_off(204, 100, 132) and chain_pays_off(1, 10_000, 132)
     assert not chain_pays_off(2**17, 1000, 132) and not chain_pays_off(20, 40, 132)
+    # too long for one thread's local memory on a card: the chain kernel however many columns
+    assert chain_pays_off(2**17, CHAIN_AUTO_LOCAL_PARTICLES + 1, 132) and not chain_pays_off(2**17, CHAIN_AUTO_LOCAL_PARTICLES, 132)
     _, _, features, _ = prepare(scene(column={"particles": 100}), device="cpu")
     assert choose_kernel(features, "auto", "cpu", 1).kernel == "thread"  # no GPU here: auto keeps one thread per column
     assert choose_kernel(features, "chain", "cpu", 1).kernel == "chain"

@@ -17,7 +17,7 @@ from .model import Model
 from .state import State
 
 __all__ = ["ChunkLauncher", "resolve_device", "choose_kernel", "lanes_pay_off", "LANES_AUTO_BLOCKS_PER_SM", "LANES_AUTO_THREADS_PER_SM",
-           "LANES_AUTO_PARTICLES_MIN", "chain_pays_off", "CHAIN_AUTO_PARTICLES_MIN"]
+           "LANES_AUTO_PARTICLES_MIN", "chain_pays_off", "CHAIN_AUTO_PARTICLES_MIN", "CHAIN_AUTO_LOCAL_PARTICLES"]
 
 LANES_AUTO_BLOCKS_PER_SM = 32
 """Blocks an SM keeps resident (32 on Volta, A100 and Hopper; 16 on Turing and sm_86, 24 on sm_89)."""
@@ -91,15 +91,26 @@ CHAIN_AUTO_PARTICLES_MIN = 65
 """Fewest spheres for which ``auto`` considers the chain kernel (shorter columns fit the lanes kernel)."""
 
 
+CHAIN_AUTO_LOCAL_PARTICLES = 4096
+"""Above this many spheres ``auto`` picks the chain kernel on CUDA however many columns there are:
+the one-thread kernel would keep each column in thread-local arrays of at least 36 bytes per sphere
+(overlap, velocity, force, one history value: 8 bytes each, a 4-byte flag), 150 kB at this N and
+3.6 MB at N = 10⁵, against CUDA's 512 KiB of local memory per thread."""
+
+
 def chain_pays_off(column_count: int, particle_max: int, sm_count: int) -> bool:
     """Whether ``auto`` picks the chain kernel for ``column_count`` columns of more spheres than
     the lanes kernel holds on a card of ``sm_count`` SMs: as for the lanes kernel, every column's
     block resident at once (``sm_count × min(LANES_AUTO_BLOCKS_PER_SM, LANES_AUTO_THREADS_PER_SM //
     B)``, B from :func:`~colsim.engine.kernels.chain.chain_shape`; 1,056 columns of 256 threads on
     an H100).  One thread per column would then fill at most a few warps per SM, each waiting out a
-    serial step N sphere updates long, where a block steps ⌈N/B⌉ spheres per thread."""
+    serial step N sphere updates long, where a block steps ⌈N/B⌉ spheres per thread.  Columns of
+    more than :data:`CHAIN_AUTO_LOCAL_PARTICLES` spheres take the chain kernel whatever their
+    number (its blocks then run in waves)."""
     block_dim, _ = chain_shape(particle_max)
     resident = sm_count * min(LANES_AUTO_BLOCKS_PER_SM, LANES_AUTO_THREADS_PER_SM // block_dim)
+    if particle_max > CHAIN_AUTO_LOCAL_PARTICLES:
+        return True
     return particle_max >= CHAIN_AUTO_PARTICLES_MIN and column_count <= resident
 
 
