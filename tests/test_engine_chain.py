@@ -36,7 +36,8 @@ def assert_same(thread: colsim.Result, chained: colsim.Result) -> None:
 
 
 @pytest.mark.same_build
-@pytest.mark.parametrize("name, threads", [("taps with Poincaré phases", 2), ("mixed N, float32, 64 lanes", 3)])
+@pytest.mark.parametrize("name, threads", [("taps with Poincaré phases", 2), ("mixed N, float32, 64 lanes", 3),
+                                           ("mixed N, float32, 64 lanes", 1)])  # 40 spheres on one thread: per-thread arrays
 def test_chain_kernel_matches_the_thread_kernel_bitwise(name, threads, monkeypatch):
     thread, chained = run_both(scene(**LANES_SCENES[name]), threads, monkeypatch)
     assert thread.info.particle_steps_done > 0
@@ -44,10 +45,14 @@ def test_chain_kernel_matches_the_thread_kernel_bitwise(name, threads, monkeypat
     assert_same(thread, chained)
 
 
-def test_wave_records_match_bitwise(monkeypatch):
-    """The wave study's per-sphere series and arrival records, 40 beads at 5 per thread."""
+@pytest.mark.parametrize("threads", [8, 2])
+def test_wave_records_match_bitwise(threads, monkeypatch):
+    """The wave study's per-sphere series and arrival records, 40 beads at 5 per thread (registers)
+    and at 20 per thread (more than CHAIN_UNROLL_MAX: per-thread arrays, as a chain of 10⁴ beads
+    on 256 threads has)."""
     s = wave_scene(colsim.load_scene(colsim.__path__[0] + "/scenes/wave.toml"), spheres=[1, 7, 20, 40]).with_value("run.duration", 1.5e-3)
-    thread, chained = run_both(s, 8, monkeypatch)
+    assert (40 // threads > chain.CHAIN_UNROLL_MAX) == (threads == 2)
+    thread, chained = run_both(s, threads, monkeypatch)
     assert np.all(thread.summary["arrival_time"][:, :10] > 0)  # the pulse reached the first spheres
     assert np.nanmax(np.abs(thread.series["sphere_position_20"])) > 0
     assert_same(thread, chained)

@@ -186,7 +186,7 @@ def _chain_forces(features: KernelFeatures, P: int):
         if lane == 0:
             f0 = force[0]
         block_sync()
-        force_next = wp.tile_extract(wp.tile(force[0]), wp.min(lane + 1, block - 1))
+        force_next = wp.tile_extract(wp.tile(real(force[0])), wp.min(lane + 1, block - 1))
         if base + wp.static(P) >= n:
             force_next = zero
         force[wp.static(P)] = force_next
@@ -307,7 +307,7 @@ def _chain_motion(features: KernelFeatures, P: int):
     def drift(lane: int, n: int, s: S, ov: OV, vel: VEL, vel_below: BELOW, dtr: real):
         base = lane * wp.static(P)
         block_sync()
-        vel_below = wp.tile_extract(wp.tile(vel[wp.static(P - 1)]), wp.max(lane - 1, 0))
+        vel_below = wp.tile_extract(wp.tile(real(vel[wp.static(P - 1)])), wp.max(lane - 1, 0))
         if base < n:
             if lane == 0:
                 s = s + vel[0] * dtr
@@ -416,6 +416,7 @@ def make_chain_kernel(features: KernelFeatures, per_thread: int):
     column_start = make_column_start(features)
     advance = make_advance(features, chain_layout(features, per_thread))
     P = per_thread
+    P_PLUS = P + 1  # (a fixed-size array's shape must be a constant, not an expression)
     UNROLLED = P <= CHAIN_UNROLL_MAX
     COLLISIONS = "collisions" in features.steps
 
@@ -443,7 +444,7 @@ def make_chain_kernel(features: KernelFeatures, per_thread: int):
         else:
             ov = wp.zeros(shape=P, dtype=real)
             vel = wp.zeros(shape=P, dtype=real)
-            force = wp.zeros(shape=P + 1, dtype=real)
+            force = wp.zeros(shape=P_PLUS, dtype=real)
             hist = wp.zeros(shape=P, dtype=vec_h)
             touch = wp.zeros(shape=P, dtype=wp.int32)
         for k in range(wp.static(P)):
@@ -453,7 +454,7 @@ def make_chain_kernel(features: KernelFeatures, per_thread: int):
                 hist[k] = state.history[base + k, c]
                 if wp.static(COLLISIONS):
                     touch[k] = state.touching[base + k, c]
-        vel_below = wp.tile_extract(wp.tile(vel[wp.static(P - 1)]), wp.max(lane - 1, 0))
+        vel_below = wp.tile_extract(wp.tile(real(vel[wp.static(P - 1)])), wp.max(lane - 1, 0))
         force_above = real(0.0)  # (the chain keeps it in force[P])
 
         advance(c, lane, n, resting, params, sample_begin, sample_end, sample_last, interval, wave_threshold, poincare_phase, rest_window,
