@@ -208,8 +208,8 @@ def main() -> None:
     # 2. long columns: the thread kernel and the chain kernel at several widths, bitwise compared
     for columns, n, widths, precisions in () if "long" not in sections else ((20, 1000, (256, 1024, 128), ("float64", "float32")), (204, 100, (128, 32), ("float64", "float32")),
                                            (1, 10_000, (1024, 256), ("float64",)), (1, 100_000, (1024,), ("float64",))):
-        if args.quick:
-            columns, n = min(columns, 4), min(n, 200)
+        if args.quick:  # (8 threads: 25 spheres each, the per-thread-array path a chain of 10^4 beads takes)
+            columns, n, widths = min(columns, 4), min(n, 200), (*widths, 8)
         for precision in precisions:
             case = BenchCase("shape", columns, n, precision=precision)
             reference = None
