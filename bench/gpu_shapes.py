@@ -193,9 +193,28 @@ def main() -> None:
     def add(row):
         record["rows"].append(row)
         print(f"{row['case']:<46} {row['kernel']:<6} {row.get('chain_threads') or '':>5} {row['rate']:.3e}/s "
-              f"{'bitwise' if row.get('bitwise_vs_thread') else ('DIFFERS' if row.get('bitwise_vs_thread') is False else '')}", flush=True)
+              f"{'bitwise' if row.get('bitwise_vs_thread') else ('DIFFERS' if row.get('bitwise_vs_thread') is False else '')}"
+              f"{' FAILED: ' + row['error'] if 'error' in row else ''}", flush=True)
         save()
         return row
+
+    def attempt(case: BenchCase, kernel: str, target: float, **options) -> dict:
+        """:func:`run_case`'s row, or one with the error: a case the card refuses (a launch that
+        needs more local memory than a thread has) must not lose the cases after it."""
+        try:
+            return add(run_case(case, kernel, device, target, **options))
+        except Exception as error:
+            return add({"case": case.name, "columns": case.columns, "particles": case.particles, "precision": case.precision,
+                        "integrator": case.integrator, "kernel_requested": kernel, "kernel": kernel, "chain_threads": options.get("threads"),
+                        "rate": float("nan"), "error": repr(error)[:800], "_warm": None})
+
+    def resources(row: dict) -> dict:
+        if row.get("_warm") is None:
+            return {}
+        try:
+            return resources_of(row["_warm"], device)
+        except Exception as error:
+            return {"error": repr(error)}
 
     big = 2**10 if args.quick else 2**17
     t = args.target
@@ -214,31 +233,27 @@ def main() -> None:
             case = BenchCase("shape", columns, n, precision=precision)
             reference = None
             if n <= 10_000:
-                base = add(run_case(case, "thread", device, t if n < 10_000 else 0.3))
-                reference = base["_warm"]
+                reference = attempt(case, "thread", t if n < 10_000 else 0.3)["_warm"]
             for width in widths:
-                add(run_case(case, "chain", device, t, threads=width, reference=reference))
-            try:
-                record["rows"][-1]["resources"] = resources_of(record["rows"][-1]["_warm"], device)
-            except Exception as error:
-                record["rows"][-1]["resources"] = {"error": repr(error)}
+                attempt(case, "chain", t, threads=width, reference=reference)
+            record["rows"][-1]["resources"] = resources(record["rows"][-1])
     # 3. the big sweep, leap-frog and velocity Verlet, with register use
     colsim.load_plugin(ROOT / "bench/laws/walton_braun_select.py")
     for columns in ([min(c, big) for c in args.sweep_columns] if "sweep" in sections else ()):
         for precision in ("float32", "float64"):
             for integrator in ("leapfrog", "velocity_verlet"):
-                row = add(run_case(BenchCase("sweep", columns, 20, precision=precision, integrator=integrator), "thread", device, t))
-                row["resources"] = resources_of(row["_warm"], device)
+                row = attempt(BenchCase("sweep", columns, 20, precision=precision, integrator=integrator), "thread", t)
+                row["resources"] = resources(row)
                 print("   resources", row["resources"], flush=True)
                 if integrator == "leapfrog" and columns == big and not args.no_select:
                     # the Walton–Braun law by selection instead of branches: bitwise the same on this card?
-                    select = add(run_case(BenchCase("sweep", columns, 20, law="walton_braun_select", precision=precision), "thread", device, t,
-                                          reference=row["_warm"]))
-                    select["resources"] = resources_of(select["_warm"], device)
+                    select = attempt(BenchCase("sweep", columns, 20, law="walton_braun_select", precision=precision), "thread", t,
+                                     reference=row["_warm"])
+                    select["resources"] = resources(select)
     # 4. all diagnostics vs none at the same sample interval (canonical 1,024 × 20 and the big sweep)
     for columns in (big,) if "diagnostics" in sections else ():
         for diagnostics in ("none", "all"):
-            add(run_case(BenchCase("diagnostics", columns, 20, diagnostics=diagnostics), "thread", device, t))
+            attempt(BenchCase("diagnostics", columns, 20, diagnostics=diagnostics), "thread", t)
     save()
     # 5. the wave study on a chain of 10^4 beads: thread vs chain (auto), bitwise, then through the CLI
     from colsim.scene.shorttime import wave_scene
@@ -248,14 +263,18 @@ def main() -> None:
     runs = {}
     for kernel in ("thread", "auto") if "wave" in sections else ():
         chain.CHAIN_THREADS = 256
-        colsim.simulate(wave.with_value("run.duration", 2e-5).with_value("run.kernel", kernel), device=device)  # compile
-        result = colsim.simulate(wave.with_value("run.kernel", kernel), device=device)
+        try:
+            colsim.simulate(wave.with_value("run.duration", 2e-5).with_value("run.kernel", kernel), device=device)  # compile
+            result = colsim.simulate(wave.with_value("run.kernel", kernel), device=device)
+        except Exception as error:
+            add({"case": f"wave 8×{n_wave} (1.5 ms)", "kernel_requested": kernel, "kernel": kernel, "rate": float("nan"), "error": repr(error)[:800]})
+            continue
         runs[kernel] = result
         row = {"case": f"wave 8×{n_wave} (1.5 ms)", "columns": 8, "particles": n_wave, "precision": "float64", "kernel_requested": kernel,
                "kernel": result.info.kernel, "chain_threads": 256 if result.info.kernel == "chain" else None,
                "particle_steps": result.info.particle_steps_done, "wall_time": result.info.wall_time,
                "rate": result.info.particle_steps_done / result.info.wall_time}
-        if kernel == "auto":
+        if kernel == "auto" and "thread" in runs:
             a = runs["thread"]
             row["bitwise_vs_thread"] = all(np.array_equal(np.asarray(a.summary[k]), np.asarray(result.summary[k]), equal_nan=True) for k in a.summary) and \
                 all(np.array_equal(a.series[k], result.series[k], equal_nan=True) for k in a.series)
