@@ -93,6 +93,9 @@ class Layout(NamedTuple):
         held_type: the annotation of ``held``, what a thread keeps across steps beyond the state
             and passes to ``forces`` and ``wave`` (the thread layout: its spheres' wave gates, a
             reference; ``int``, unused, by default).
+        wave_type: the annotation of the wave accumulators ``wave`` receives: the kernel's
+            ``particle_acc`` by default; the thread layout's gated columns pass the thread's own
+            copy of theirs (a fixed-size array, column 0).
     """
 
     block: bool
@@ -110,6 +113,7 @@ class Layout(NamedTuple):
     finite: Any
     reduce: Any
     held_type: Any = int
+    wave_type: Any = wp.array3d(dtype=wp.float64)
 
 
 def make_column_start(features: KernelFeatures):
@@ -226,6 +230,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
     POINCARE = features.poincare_phases > 0
     S, OV, VEL, FORCE, HIST, TOUCH, BELOW, ABOVE = layout.state_types
     HELD = layout.held_type
+    WAVE_ACC = layout.wave_type
     forces, wave, record, kick, heights_before, drift, heights_after, finite, reduce = (
         layout.forces, layout.wave, layout.record, layout.kick, layout.heights_before, layout.drift, layout.heights_after,
         layout.finite, layout.reduce)
@@ -234,7 +239,7 @@ def make_advance(features: KernelFeatures, layout: Layout):
     def advance(c: int, lane: int, n: int, resting: int, params: Params, sample_begin: int, sample_end: int, sample_last: int,
                 interval: f64, wave_threshold: real, poincare_phase: wp.array(dtype=f64), rest_window: f64,
                 scratch: wp.array3d(dtype=f64), series: wp.array3d(dtype=f64), acc: wp.array2d(dtype=f64),
-                particle_acc: wp.array3d(dtype=f64), poincare: wp.array3d(dtype=f64),
+                particle_acc: WAVE_ACC, poincare: wp.array3d(dtype=f64),
                 s: S, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH, vel_below: BELOW, force_above: ABOVE, held: HELD):
         zero = real(0.0)
         (d, d64, inv_m, m64, g, dt, dtr, half_dt, kick_per_force, gravity_kick, steps, law_p, law_f, coef_p, coef_f,

@@ -29,6 +29,9 @@ from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
 from .sample import make_sample_recorder
 from .skeleton import Layout, finite_flag, make_advance, make_column_start
+from warp._src.types import fixedarray as _fixedarray  # (not re-exported by warp.types in 1.19–1.20)
+
+from .status import PARTICLE_SLOTS
 from .wave import WAVE_GATES, make_wave_gates, make_wave_tracker
 from .structs import make_structs, real_type
 
@@ -66,6 +69,16 @@ def thread_types(features: KernelFeatures) -> LocalState:
 def gate_matrix(features: KernelFeatures):
     """The Warp type of a column's wave gates: ``N_max × WAVE_GATES`` float64 (wave.py)."""
     return wp.types.matrix(shape=(features.particle_max, WAVE_GATES), dtype=wp.float64)
+
+
+def wave_acc_type(features: KernelFeatures):
+    """The annotation of the wave accumulators the step updates: where :func:`wave_gated`, the
+    thread's own copy of its column's (a fixed-size ``PARTICLE_SLOTS × N_max × 1`` float64 array,
+    loaded at the start of a launch and stored at its end: an update then touches the thread's
+    stack, not 12 rows of a global array a column apart); else the kernel's ``particle_acc``."""
+    if wave_gated(features):
+        return _fixedarray(dtype=wp.float64, shape=(len(PARTICLE_SLOTS), features.particle_max, 1))
+    return wp.array3d(dtype=wp.float64)
 
 
 def held_type(features: KernelFeatures):
@@ -274,19 +287,21 @@ def _thread_column(features: KernelFeatures):
     track_wave = make_wave_tracker(features)
     _, _, wave_quiet, wave_update = make_wave_gates()
     HELD = held_type(features)
+    WAVE_ACC = wave_acc_type(features)
     WAVE_GATED = wave_gated(features)
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
 
     @wp.func
     def wave(c: int, lane: int, n: int, t: f64, force: FORCE, vel: VEL, threshold: f64, front_velocity: f64,
-             particle_acc: wp.array3d(dtype=f64), held: HELD):
+             particle_acc: WAVE_ACC, held: HELD):
         if wp.static(WAVE_GATED):
-            # per sphere: the update only where a value left its gate (wave.py); held: the gates
+            # per sphere: the update only where a value left its gate (wave.py); held: the gates,
+            # particle_acc: the thread's own copy of its column's wave accumulators (column 0)
             for i in range(wp.static(NMAX)):
                 if wp.static(UNIFORM) or i < n:
                     if wave_quiet(force[i], force[i + 1], vel[i], held[i]) == 0:
-                        held[i] = wave_update(c, i, t, force[i], force[i + 1], vel[i], threshold, front_velocity, particle_acc)
+                        held[i] = wave_update(0, i, t, force[i], force[i + 1], vel[i], threshold, front_velocity, particle_acc)
         else:
             track_wave(c, n, t, force, vel, threshold, front_velocity, particle_acc)
 
@@ -335,7 +350,7 @@ def thread_layout(features: KernelFeatures) -> Layout:
     wave, heights_before, heights_after, column_max, broadcast, reduce = _thread_column(features)
     return Layout(block=False, state_types=thread_types(features).state, forces=forces, wave=wave, record=record, pulls=pulls,
                   column_max=column_max, broadcast=broadcast, kick=kick, heights_before=heights_before, drift=drift,
-                  heights_after=heights_after, finite=finite, reduce=reduce, held_type=held_type(features))
+                  heights_after=heights_after, finite=finite, reduce=reduce, held_type=held_type(features), wave_type=wave_acc_type(features))
 
 
 def _gates_loader(features: KernelFeatures):
@@ -351,17 +366,17 @@ def _gates_loader(features: KernelFeatures):
 
     if not wave_gated(features):
         @wp.func
-        def no_gates(c: int, n: int, threshold: f64, params: Params, particle_acc: wp.array3d(dtype=f64)):
+        def no_gates(c: int, n: int, threshold: f64, params: Params, wave_acc: wp.array3d(dtype=f64)):
             return int(0)
 
         return no_gates
 
     @wp.func
-    def load_gates(c: int, n: int, threshold: f64, params: Params, particle_acc: wp.array3d(dtype=f64)):
+    def load_gates(c: int, n: int, threshold: f64, params: Params, wave_acc: wave_acc_type(features)):
         gates = GateT()
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
-                gates[i] = wave_gate(c, i, threshold, params.front_velocity[c], particle_acc)
+                gates[i] = wave_gate(0, i, threshold, params.front_velocity[c], wave_acc)
         return gates
 
     return load_gates
@@ -386,6 +401,8 @@ def make_chunk_kernel(features: KernelFeatures):
     UNIFORM = features.uniform_particles
     VERLET = features.integrator == "velocity_verlet"
     COLLISIONS = "collisions" in features.steps
+    WAVE_GATED = wave_gated(features)
+    WAVE_SLOTS = len(PARTICLE_SLOTS)
 
     @wp.kernel(module="unique", enable_backward=False, module_options=module_options(features))
     def advance_columns(params: Params, state: State, sample_begin: int, sample_end: int, sample_last: int, interval: f64,
@@ -418,7 +435,17 @@ def make_chunk_kernel(features: KernelFeatures):
             touch = TouchT()
         else:
             touch = wp.zeros(shape=NMAX, dtype=wp.int32)
-        held = load_gates(c, n, f64(wave_threshold), params, particle_acc)  # held across steps (wave.py)
+        # the wave accumulators of a gated column: the thread's own copy for the chunk (L1, not
+        # 12 strided global rows per update), and its gates (wave.py), both held across steps
+        if wp.static(WAVE_GATED):
+            wave_acc = wp.zeros(shape=(WAVE_SLOTS, NMAX, 1), dtype=f64)
+            for i in range(wp.static(NMAX)):
+                if wp.static(UNIFORM) or i < n:
+                    for k in range(wp.static(WAVE_SLOTS)):
+                        wave_acc[k, i, 0] = particle_acc[k, i, c]
+        else:
+            wave_acc = particle_acc
+        held = load_gates(c, n, f64(wave_threshold), params, wave_acc)
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 ov[i] = state.overlap[i, c]
@@ -432,7 +459,7 @@ def make_chunk_kernel(features: KernelFeatures):
         force_above = real(0.0)
 
         advance(c, 0, n, resting, params, sample_begin, sample_end, sample_last, interval, wave_threshold, poincare_phase, rest_window,
-                series, series, acc, particle_acc, poincare, s, ov, vel, force, hist, touch, vel_below, force_above, held)
+                series, series, acc, wave_acc, poincare, s, ov, vel, force, hist, touch, vel_below, force_above, held)
 
         state.bottom[c] = s
         for i in range(wp.static(NMAX)):
@@ -446,6 +473,11 @@ def make_chunk_kernel(features: KernelFeatures):
                     state.force[i, c] = force[i]
         if wp.static(FLAG_BITS):
             flags_store(state.touching, c, n, touch)
+        if wp.static(WAVE_GATED):
+            for i in range(wp.static(NMAX)):
+                if wp.static(UNIFORM) or i < n:
+                    for k in range(wp.static(WAVE_SLOTS)):
+                        particle_acc[k, i, c] = wave_acc[k, i, 0]
 
     return advance_columns
 

@@ -20,7 +20,7 @@ fraction of the largest value since the pulse arrived."""
 
 
 @wp.func
-def track_peak(particle_acc: wp.array3d(dtype=wp.float64), peak: int, when: int, i: int, c: int, value: wp.float64, t: wp.float64):
+def track_peak(particle_acc: Any, peak: int, when: int, i: int, c: int, value: wp.float64, t: wp.float64):
     """Keep the largest ``value`` so far (and, in slot ``when``, its time [s])."""
     if value > particle_acc[peak, i, c]:
         particle_acc[peak, i, c] = value
@@ -28,7 +28,7 @@ def track_peak(particle_acc: wp.array3d(dtype=wp.float64), peak: int, when: int,
 
 
 @wp.func
-def track_pulse(particle_acc: wp.array3d(dtype=wp.float64), peak: int, i: int, c: int, value: wp.float64, t: wp.float64):
+def track_pulse(particle_acc: Any, peak: int, i: int, c: int, value: wp.float64, t: wp.float64):
     """The leading pulse's peak and its time: the largest ``value`` until it falls below
     PULSE_DROP of it; the peak is then stored negated to mark the pulse as passed."""
     largest = particle_acc[peak, i, c]
@@ -51,7 +51,7 @@ def make_sphere_wave_tracker():
     P_CONTACT = PARTICLE_SLOTS.index("contact_force_peak")
 
     def track_sphere(c: int, i: int, t: f64, force_below: Any, force_above: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
-                     particle_acc: wp.array3d(dtype=f64)):
+                     particle_acc: Any):
         resultant = f64(wp.abs(force_below - force_above))
         speed = f64(wp.abs(vel))
         if resultant >= wave_threshold and particle_acc[P_ARRIVAL, i, c] < f64(0.0):
@@ -77,7 +77,7 @@ def make_wave_tracker(features: KernelFeatures):
     track_sphere = make_sphere_wave_tracker()
 
     def track_wave(c: int, n: int, t: f64, force: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
-                   particle_acc: wp.array3d(dtype=f64)):
+                   particle_acc: Any):
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 track_sphere(c, i, t, force[i], force[i + 1], vel[i], wave_threshold, front_velocity, particle_acc)
@@ -129,7 +129,7 @@ def make_wave_gates():
         under = threshold - (wp.abs(threshold) * f64(ARRIVAL_MARGIN) + f64(1.0e-300))
         return wp.where(under < hi, under, hi)
 
-    def wave_gate(c: int, i: int, wave_threshold: f64, front_velocity: f64, particle_acc: wp.array3d(dtype=f64)):
+    def wave_gate(c: int, i: int, wave_threshold: f64, front_velocity: f64, particle_acc: Any):
         arrival = particle_acc[P_ARRIVAL, i, c]
         pulse_force = particle_acc[P_PULSE_FORCE, i, c]
         pulse_velocity = particle_acc[P_PULSE_VELOCITY, i, c]
@@ -159,7 +159,7 @@ def make_wave_gates():
         return wp.where(loud, 0, 1)
 
     def wave_update(c: int, i: int, t: f64, force_below: Any, force_above: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
-                    particle_acc: wp.array3d(dtype=f64)):
+                    particle_acc: Any):
         track_sphere(c, i, t, force_below, force_above, vel, wave_threshold, front_velocity, particle_acc)
         return wave_gate(c, i, wave_threshold, front_velocity, particle_acc)
 
