@@ -29,10 +29,8 @@ from .features import KernelFeatures
 from .funcs import make_law_dispatch, make_velocity_kick
 from .sample import make_sample_recorder
 from .skeleton import Layout, finite_flag, make_advance, make_column_start
-from warp._src.types import fixedarray as _fixedarray  # (not re-exported by warp.types in 1.19–1.20)
-
 from .status import PARTICLE_SLOTS
-from .wave import WAVE_GATES, make_wave_gates, make_wave_tracker
+from .wave import WAVE_GATES, acc_type, make_wave_gates, make_wave_tracker
 from .structs import make_structs, real_type
 
 __all__ = ["make_chunk_kernel", "generated_source"]
@@ -76,9 +74,7 @@ def wave_acc_type(features: KernelFeatures):
     thread's own copy of its column's (a fixed-size ``PARTICLE_SLOTS × N_max × 1`` float64 array,
     loaded at the start of a launch and stored at its end: an update then touches the thread's
     stack, not 12 rows of a global array a column apart); else the kernel's ``particle_acc``."""
-    if wave_gated(features):
-        return _fixedarray(dtype=wp.float64, shape=(len(PARTICLE_SLOTS), features.particle_max, 1))
-    return wp.array3d(dtype=wp.float64)
+    return acc_type(features.particle_max if wave_gated(features) else None)
 
 
 def held_type(features: KernelFeatures):
@@ -285,7 +281,7 @@ def _thread_column(features: KernelFeatures):
     f64 = wp.float64
     S, OV, VEL, FORCE, HIST, TOUCH, BELOW, ABOVE = types.state
     track_wave = make_wave_tracker(features)
-    _, _, wave_quiet, wave_update = make_wave_gates()
+    _, _, wave_quiet, wave_update = make_wave_gates(features.particle_max if wave_gated(features) else None)
     HELD = held_type(features)
     WAVE_ACC = wave_acc_type(features)
     WAVE_GATED = wave_gated(features)
@@ -360,7 +356,7 @@ def _gates_loader(features: KernelFeatures):
     f64 = wp.float64
     Params, _, _, _ = make_structs(features.precision, features.history_size, features.coefficient_count)
     GateT = gate_matrix(features)
-    _, wave_gate, _, _ = make_wave_gates()
+    _, wave_gate, _, _ = make_wave_gates(features.particle_max if wave_gated(features) else None)
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
 

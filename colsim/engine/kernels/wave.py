@@ -19,39 +19,65 @@ PULSE_DROP = 0.9
 fraction of the largest value since the pulse arrived."""
 
 
-@wp.func
-def track_peak(particle_acc: Any, peak: int, when: int, i: int, c: int, value: wp.float64, t: wp.float64):
-    """Keep the largest ``value`` so far (and, in slot ``when``, its time [s])."""
-    if value > particle_acc[peak, i, c]:
-        particle_acc[peak, i, c] = value
-        particle_acc[when, i, c] = t
+def acc_tag(particles: int | None) -> str:
+    """The name suffix of the wave functions for accumulators of ``particles`` spheres held by the
+    thread (a fixed-size array), or for the kernel's global ``particle_acc`` (None)."""
+    return "global" if particles is None else f"local{particles}"
 
 
-@wp.func
-def track_pulse(particle_acc: Any, peak: int, i: int, c: int, value: wp.float64, t: wp.float64):
-    """The leading pulse's peak and its time: the largest ``value`` until it falls below
-    PULSE_DROP of it; the peak is then stored negated to mark the pulse as passed."""
-    largest = particle_acc[peak, i, c]
-    if largest >= wp.float64(0.0):
-        if value > largest:
-            particle_acc[peak, i, c] = value
-            particle_acc[peak + 1, i, c] = t
-        elif value < wp.float64(PULSE_DROP) * largest:
-            particle_acc[peak, i, c] = -largest
+def acc_type(particles: int | None):
+    """The Warp type of the wave accumulators: the kernel's ``particle_acc[k, sphere, column]``
+    (None), or a thread's own ``PARTICLE_SLOTS × particles × 1`` fixed-size array of its column's.
+    Each gets its own functions: Warp keys a generic function's overloads on the array kind, not
+    on a fixed-size array's shape, so one generic function cannot serve two sizes."""
+    if particles is None:
+        return wp.array3d(dtype=wp.float64)
+    from warp._src.types import fixedarray  # (not re-exported by warp.types in Warp 1.19–1.20)
+    return fixedarray(dtype=wp.float64, shape=(len(PARTICLE_SLOTS), particles, 1))
 
 
 @functools.cache
-def make_sphere_wave_tracker():
-    """A Warp function updating the wave accumulators of sphere ``i`` of column ``c`` at time ``t``
-    [s] from the forces [N] of its contacts below and above and its velocity [m/s]."""
+def _peak_trackers(particles: int | None):
+    """``(track_peak, track_pulse)`` for the accumulators of :func:`acc_type` ``(particles)``."""
     f64 = wp.float64
+    ACC = acc_type(particles)
+
+    def track_peak(particle_acc: ACC, peak: int, when: int, i: int, c: int, value: f64, t: f64):
+        """Keep the largest ``value`` so far (and, in slot ``when``, its time [s])."""
+        if value > particle_acc[peak, i, c]:
+            particle_acc[peak, i, c] = value
+            particle_acc[when, i, c] = t
+
+    def track_pulse(particle_acc: ACC, peak: int, i: int, c: int, value: f64, t: f64):
+        """The leading pulse's peak and its time: the largest ``value`` until it falls below
+        PULSE_DROP of it; the peak is then stored negated to mark the pulse as passed."""
+        largest = particle_acc[peak, i, c]
+        if largest >= f64(0.0):
+            if value > largest:
+                particle_acc[peak, i, c] = value
+                particle_acc[peak + 1, i, c] = t
+            elif value < f64(PULSE_DROP) * largest:
+                particle_acc[peak, i, c] = -largest
+
+    tag = acc_tag(particles)
+    return wp.func(track_peak, name=f"colsim_track_peak_{tag}"), wp.func(track_pulse, name=f"colsim_track_pulse_{tag}")
+
+
+@functools.cache
+def make_sphere_wave_tracker(particles: int | None = None):
+    """A Warp function updating the wave accumulators of sphere ``i`` of column ``c`` at time ``t``
+    [s] from the forces [N] of its contacts below and above and its velocity [m/s]; the
+    accumulators of :func:`acc_type` ``(particles)``."""
+    f64 = wp.float64
+    ACC = acc_type(particles)
+    track_peak, track_pulse = _peak_trackers(particles)
     P_ARRIVAL, P_FRONT = PARTICLE_SLOTS.index("arrival_time"), PARTICLE_SLOTS.index("front_time")
     P_FORCE_PEAK, P_VELOCITY_PEAK = PARTICLE_SLOTS.index("force_peak"), PARTICLE_SLOTS.index("velocity_peak")
     P_PULSE_FORCE, P_PULSE_VELOCITY = PARTICLE_SLOTS.index("pulse_force_peak"), PARTICLE_SLOTS.index("pulse_velocity_peak")
     P_CONTACT = PARTICLE_SLOTS.index("contact_force_peak")
 
     def track_sphere(c: int, i: int, t: f64, force_below: Any, force_above: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
-                     particle_acc: Any):
+                     particle_acc: ACC):
         resultant = f64(wp.abs(force_below - force_above))
         speed = f64(wp.abs(vel))
         if resultant >= wave_threshold and particle_acc[P_ARRIVAL, i, c] < f64(0.0):
@@ -65,7 +91,7 @@ def make_sphere_wave_tracker():
             track_pulse(particle_acc, P_PULSE_FORCE, i, c, resultant, t)
             track_pulse(particle_acc, P_PULSE_VELOCITY, i, c, speed, t)
 
-    return wp.func(track_sphere, name="colsim_track_wave_sphere")
+    return wp.func(track_sphere, name=f"colsim_track_wave_sphere_{acc_tag(particles)}")
 
 
 @functools.cache
@@ -77,7 +103,7 @@ def make_wave_tracker(features: KernelFeatures):
     track_sphere = make_sphere_wave_tracker()
 
     def track_wave(c: int, n: int, t: f64, force: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
-                   particle_acc: Any):
+                   particle_acc: wp.array3d(dtype=f64)):
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
                 track_sphere(c, i, t, force[i], force[i + 1], vel[i], wave_threshold, front_velocity, particle_acc)
@@ -95,7 +121,7 @@ for values within 1e-12 of it)."""
 
 
 @functools.cache
-def make_wave_gates():
+def make_wave_gates(particles: int | None = None):
     """``(GateVector, wave_gate, wave_quiet, wave_update)``: the wave bookkeeping of one sphere
     with a gate in front of it, so that a step at which nothing of the sphere's changes costs
     five comparisons with values held by the thread instead of a dozen global loads and branches.
@@ -112,15 +138,18 @@ def make_wave_gates():
     on the loud side: every value at which the update would change something lies outside it
     (every one of the update's tests is a comparison that fails for NaN, and so does every
     gate's), and an update run where nothing changes changes nothing, so the accumulators keep
-    every bit.  ``wave_update(...)`` runs that update and returns the sphere's new gate.
+    every bit.  ``wave_update(...)`` runs that update and returns the sphere's new gate.  The
+    accumulators are those of :func:`acc_type` ``(particles)``.
     """
     f64 = wp.float64
+    ACC = acc_type(particles)
+    TAG = acc_tag(particles)
     GateVector = wp.types.vector(length=WAVE_GATES, dtype=f64)
     P_ARRIVAL, P_FRONT = PARTICLE_SLOTS.index("arrival_time"), PARTICLE_SLOTS.index("front_time")
     P_FORCE_PEAK, P_VELOCITY_PEAK = PARTICLE_SLOTS.index("force_peak"), PARTICLE_SLOTS.index("velocity_peak")
     P_PULSE_FORCE, P_PULSE_VELOCITY = PARTICLE_SLOTS.index("pulse_force_peak"), PARTICLE_SLOTS.index("pulse_velocity_peak")
     P_CONTACT = PARTICLE_SLOTS.index("contact_force_peak")
-    track_sphere = make_sphere_wave_tracker()
+    track_sphere = make_sphere_wave_tracker(particles)
 
     @wp.func
     def below(hi: f64, threshold: f64):
@@ -129,7 +158,7 @@ def make_wave_gates():
         under = threshold - (wp.abs(threshold) * f64(ARRIVAL_MARGIN) + f64(1.0e-300))
         return wp.where(under < hi, under, hi)
 
-    def wave_gate(c: int, i: int, wave_threshold: f64, front_velocity: f64, particle_acc: Any):
+    def wave_gate(c: int, i: int, wave_threshold: f64, front_velocity: f64, particle_acc: ACC):
         arrival = particle_acc[P_ARRIVAL, i, c]
         pulse_force = particle_acc[P_PULSE_FORCE, i, c]
         pulse_velocity = particle_acc[P_PULSE_VELOCITY, i, c]
@@ -150,7 +179,7 @@ def make_wave_gates():
                 lo_v = f64(PULSE_DROP) * pulse_velocity
         return GateVector(hi_f, lo_f, hi_v, lo_v, particle_acc[P_CONTACT, i, c])
 
-    wave_gate = wp.func(wave_gate, name="colsim_wave_gate")
+    wave_gate = wp.func(wave_gate, name=f"colsim_wave_gate_{TAG}")
 
     def wave_quiet(force_below: Any, force_above: Any, vel: Any, gate: GateVector) -> int:
         resultant = f64(wp.abs(force_below - force_above))
@@ -159,9 +188,9 @@ def make_wave_gates():
         return wp.where(loud, 0, 1)
 
     def wave_update(c: int, i: int, t: f64, force_below: Any, force_above: Any, vel: Any, wave_threshold: f64, front_velocity: f64,
-                    particle_acc: Any):
+                    particle_acc: ACC):
         track_sphere(c, i, t, force_below, force_above, vel, wave_threshold, front_velocity, particle_acc)
         return wave_gate(c, i, wave_threshold, front_velocity, particle_acc)
 
     return (GateVector, wave_gate, wp.func(wave_quiet, name="colsim_wave_quiet"),
-            wp.func(wave_update, name="colsim_wave_update"))
+            wp.func(wave_update, name=f"colsim_wave_update_{TAG}"))
