@@ -349,33 +349,90 @@ def thread_layout(features: KernelFeatures) -> Layout:
                   heights_after=heights_after, finite=finite, reduce=reduce, held_type=held_type(features), wave_type=wave_acc_type(features))
 
 
-def _gates_loader(features: KernelFeatures):
-    """``load_gates(c, n, threshold, params, particle_acc)``: what the thread holds across steps —
-    its spheres' wave gates formed from the wave accumulators (wave.py) where :func:`wave_gated`,
-    else 0."""
+def _held_loaders(features: KernelFeatures):
+    """``(load_held, store_held)``: what the thread holds across steps beyond the state, and
+    gives back at the end of a launch.  Where :func:`wave_gated`: ``load_held(c, n, threshold,
+    params, particle_acc, wave_acc)`` copies the column's wave accumulators into the thread's own
+    ``wave_acc`` (:func:`wave_acc_type`) and returns its spheres' wave gates formed from them
+    (wave.py); ``store_held(c, n, particle_acc, wave_acc)`` copies the accumulators back.  Else
+    they do nothing (the held value is an unused 0)."""
     f64 = wp.float64
     Params, _, _, _ = make_structs(features.precision, features.history_size, features.coefficient_count)
     GateT = gate_matrix(features)
     _, wave_gate, _, _ = make_wave_gates(features.particle_max if wave_gated(features) else None)
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
+    SLOTS = len(PARTICLE_SLOTS)
+    WAVE_ACC = wave_acc_type(features)
 
     if not wave_gated(features):
         @wp.func
-        def no_gates(c: int, n: int, threshold: f64, params: Params, wave_acc: wp.array3d(dtype=f64)):
+        def no_load(c: int, n: int, threshold: f64, params: Params, particle_acc: wp.array3d(dtype=f64), wave_acc: WAVE_ACC):
             return int(0)
 
-        return no_gates
+        @wp.func
+        def no_store(c: int, n: int, particle_acc: wp.array3d(dtype=f64), wave_acc: WAVE_ACC):
+            pass
+
+        return no_load, no_store
 
     @wp.func
-    def load_gates(c: int, n: int, threshold: f64, params: Params, wave_acc: wave_acc_type(features)):
+    def load_held(c: int, n: int, threshold: f64, params: Params, particle_acc: wp.array3d(dtype=f64), wave_acc: WAVE_ACC):
         gates = GateT()
         for i in range(wp.static(NMAX)):
             if wp.static(UNIFORM) or i < n:
+                for k in range(wp.static(SLOTS)):
+                    wave_acc[k, i, 0] = particle_acc[k, i, c]
                 gates[i] = wave_gate(0, i, threshold, params.front_velocity[c], wave_acc)
         return gates
 
-    return load_gates
+    @wp.func
+    def store_held(c: int, n: int, particle_acc: wp.array3d(dtype=f64), wave_acc: WAVE_ACC):
+        for i in range(wp.static(NMAX)):
+            if wp.static(UNIFORM) or i < n:
+                for k in range(wp.static(SLOTS)):
+                    particle_acc[k, i, c] = wave_acc[k, i, 0]
+
+    return load_held, store_held
+
+
+def _state_copies(features: KernelFeatures):
+    """``(state_load, state_store)``: a column's state between the global :class:`State` and the
+    thread's copies (registers when the loops are unrolled) — overlaps, velocities, histories, the
+    per-contact touching flags (not the int64 bits of :func:`flag_bits`) and, for velocity Verlet,
+    the forces."""
+    _, State, _, _ = make_structs(features.precision, features.history_size, features.coefficient_count)
+    S, OV, VEL, FORCE, HIST, TOUCH, BELOW, ABOVE = thread_types(features).state
+    NMAX = features.particle_max
+    UNIFORM = features.uniform_particles
+    FLAGS = "collisions" in features.steps and not flag_bits(features)
+    VERLET = features.integrator == "velocity_verlet"
+
+    @wp.func
+    def state_load(state: State, c: int, n: int, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH):
+        for i in range(wp.static(NMAX)):
+            if wp.static(UNIFORM) or i < n:
+                ov[i] = state.overlap[i, c]
+                vel[i] = state.velocity[i, c]
+                hist[i] = state.history[i, c]
+                if wp.static(FLAGS):
+                    touch[i] = state.touching[i, c]
+                if wp.static(VERLET):
+                    force[i] = state.force[i, c]
+
+    @wp.func
+    def state_store(state: State, c: int, n: int, ov: OV, vel: VEL, force: FORCE, hist: HIST, touch: TOUCH):
+        for i in range(wp.static(NMAX)):
+            if wp.static(UNIFORM) or i < n:
+                state.overlap[i, c] = ov[i]
+                state.velocity[i, c] = vel[i]
+                state.history[i, c] = hist[i]
+                if wp.static(FLAGS):
+                    state.touching[i, c] = touch[i]
+                if wp.static(VERLET):
+                    state.force[i, c] = force[i]
+
+    return state_load, state_store
 
 
 @functools.cache
@@ -389,14 +446,12 @@ def make_chunk_kernel(features: KernelFeatures):
     column_start = make_column_start(features)
     advance = make_advance(features, thread_layout(features))
     flags_load, flags_store, _ = make_contact_flags(features)
-    load_gates = _gates_loader(features)
+    load_held, store_held = _held_loaders(features)
+    state_load, state_store = _state_copies(features)
     FLAG_BITS = flag_bits(features)
     NMAX = features.particle_max
     NMAX_PLUS = NMAX + 1
     UNROLLED = features.unrolled
-    UNIFORM = features.uniform_particles
-    VERLET = features.integrator == "velocity_verlet"
-    COLLISIONS = "collisions" in features.steps
     WAVE_GATED = wave_gated(features)
     WAVE_SLOTS = len(PARTICLE_SLOTS)
 
@@ -431,26 +486,13 @@ def make_chunk_kernel(features: KernelFeatures):
             touch = TouchT()
         else:
             touch = wp.zeros(shape=NMAX, dtype=wp.int32)
-        # the wave accumulators of a gated column: the thread's own copy for the chunk (L1, not
-        # 12 strided global rows per update), and its gates (wave.py), both held across steps
+        # a gated column's wave accumulators: the thread's own copy for the launch, and its gates
         if wp.static(WAVE_GATED):
             wave_acc = wp.zeros(shape=(WAVE_SLOTS, NMAX, 1), dtype=f64)
-            for i in range(wp.static(NMAX)):
-                if wp.static(UNIFORM) or i < n:
-                    for k in range(wp.static(WAVE_SLOTS)):
-                        wave_acc[k, i, 0] = particle_acc[k, i, c]
         else:
             wave_acc = particle_acc
-        held = load_gates(c, n, f64(wave_threshold), params, wave_acc)
-        for i in range(wp.static(NMAX)):
-            if wp.static(UNIFORM) or i < n:
-                ov[i] = state.overlap[i, c]
-                vel[i] = state.velocity[i, c]
-                hist[i] = state.history[i, c]
-                if wp.static(COLLISIONS and not FLAG_BITS):
-                    touch[i] = state.touching[i, c]
-                if wp.static(VERLET):
-                    force[i] = state.force[i, c]
+        held = load_held(c, n, f64(wave_threshold), params, particle_acc, wave_acc)
+        state_load(state, c, n, ov, vel, force, hist, touch)
         vel_below = real(0.0)
         force_above = real(0.0)
 
@@ -458,22 +500,10 @@ def make_chunk_kernel(features: KernelFeatures):
                 series, series, acc, wave_acc, poincare, s, ov, vel, force, hist, touch, vel_below, force_above, held)
 
         state.bottom[c] = s
-        for i in range(wp.static(NMAX)):
-            if wp.static(UNIFORM) or i < n:
-                state.overlap[i, c] = ov[i]
-                state.velocity[i, c] = vel[i]
-                state.history[i, c] = hist[i]
-                if wp.static(COLLISIONS and not FLAG_BITS):
-                    state.touching[i, c] = touch[i]
-                if wp.static(VERLET):
-                    state.force[i, c] = force[i]
+        state_store(state, c, n, ov, vel, force, hist, touch)
         if wp.static(FLAG_BITS):
             flags_store(state.touching, c, n, touch)
-        if wp.static(WAVE_GATED):
-            for i in range(wp.static(NMAX)):
-                if wp.static(UNIFORM) or i < n:
-                    for k in range(wp.static(WAVE_SLOTS)):
-                        particle_acc[k, i, c] = wave_acc[k, i, 0]
+        store_held(c, n, particle_acc, wave_acc)
 
     return advance_columns
 

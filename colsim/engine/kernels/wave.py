@@ -32,8 +32,7 @@ def acc_type(particles: int | None):
     on a fixed-size array's shape, so one generic function cannot serve two sizes."""
     if particles is None:
         return wp.array3d(dtype=wp.float64)
-    from warp._src.types import fixedarray  # (not re-exported by warp.types in Warp 1.19–1.20)
-    return fixedarray(dtype=wp.float64, shape=(len(PARTICLE_SLOTS), particles, 1))
+    return wp.fixedarray(dtype=wp.float64, shape=(len(PARTICLE_SLOTS), particles, 1))
 
 
 @functools.cache
