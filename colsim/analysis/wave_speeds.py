@@ -57,10 +57,10 @@ def front_speed(times: np.ndarray, diameter: float, span: tuple[int, int]) -> Li
     first, last = span
     k = np.arange(first, last + 1)
     times = np.asarray(times, dtype=float)[first:last + 1]
-    reached = int(np.count_nonzero(np.isfinite(times)))
-    if reached < 2 or np.ptp(times[np.isfinite(times)]) == 0:
-        return LinearFit(math.nan, math.nan, math.nan, math.nan, math.nan, reached)
-    return fit_line(times, k * diameter)
+    try:
+        return fit_line(times, k * diameter)
+    except ValueError:  # fewer than two spheres reached (or all at one time)
+        return LinearFit(math.nan, math.nan, math.nan, math.nan, math.nan, int(np.count_nonzero(np.isfinite(times))))
 
 
 def mean_pairwise_speed(times: np.ndarray, diameter: float, span: tuple[int, int]) -> float:

@@ -107,10 +107,10 @@ def chain_pays_off(column_count: int, particle_max: int, sm_count: int) -> bool:
     serial step N sphere updates long, where a block steps ⌈N/B⌉ spheres per thread.  Columns of
     more than :data:`CHAIN_AUTO_LOCAL_PARTICLES` spheres take the chain kernel whatever their
     number (its blocks then run in waves)."""
-    block_dim, _ = chain_shape(particle_max)
-    resident = sm_count * min(LANES_AUTO_BLOCKS_PER_SM, LANES_AUTO_THREADS_PER_SM // block_dim)
     if particle_max > CHAIN_AUTO_LOCAL_PARTICLES:
         return True
+    block_dim, _ = chain_shape(particle_max)
+    resident = sm_count * min(LANES_AUTO_BLOCKS_PER_SM, LANES_AUTO_THREADS_PER_SM // block_dim)
     return particle_max >= CHAIN_AUTO_PARTICLES_MIN and column_count <= resident
 
 

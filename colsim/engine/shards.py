@@ -224,9 +224,10 @@ class ColumnShards:
         self.states = [State.from_arrays(sample_index, arrays if single else split_arrays(arrays, features, cols), features, dev)
                        for cols, dev in zip(self.columns, self.devices)]
         # Warp's CPU tile kernels (lanes, chain) must never run two at once (see thread_count): their CPU shards take turns
-        serial = features.kernel in ("lanes", "chain") and any(dev.startswith("cpu") for dev in self.devices)
+        on_cpu = any(dev.startswith("cpu") for dev in self.devices)
+        serial = features.kernel in ("lanes", "chain") and on_cpu
         # a long column's per-thread arrays can outgrow a default thread's stack (N ≈ 10⁵ needs ~9 MB)
-        stack = cpu_stack_bytes(features) if any(dev.startswith("cpu") for dev in self.devices) else 0
+        stack = cpu_stack_bytes(features) if on_cpu else 0
         self._stack = stack if stack > STACK_PLAIN else 0
         self._pool = None if single or serial or self._stack else ThreadPoolExecutor(len(self.columns), thread_name_prefix="colsim-shard")
         self._buffers: list = []

@@ -69,12 +69,19 @@ def gate_matrix(features: KernelFeatures):
     return wp.types.matrix(shape=(features.particle_max, WAVE_GATES), dtype=wp.float64)
 
 
+def wave_acc_particles(features: KernelFeatures) -> int | None:
+    """Spheres of the thread's own copy of its column's wave accumulators where :func:`wave_gated`
+    (the ``particles`` of :func:`.wave.acc_type`), None where the step updates the kernel's
+    ``particle_acc``."""
+    return features.particle_max if wave_gated(features) else None
+
+
 def wave_acc_type(features: KernelFeatures):
     """The annotation of the wave accumulators the step updates: where :func:`wave_gated`, the
     thread's own copy of its column's (a fixed-size ``PARTICLE_SLOTS × N_max × 1`` float64 array,
     loaded at the start of a launch and stored at its end: an update then touches the thread's
     stack, not 12 rows of a global array a column apart); else the kernel's ``particle_acc``."""
-    return acc_type(features.particle_max if wave_gated(features) else None)
+    return acc_type(wave_acc_particles(features))
 
 
 def held_type(features: KernelFeatures):
@@ -281,7 +288,7 @@ def _thread_column(features: KernelFeatures):
     f64 = wp.float64
     S, OV, VEL, FORCE, HIST, TOUCH, BELOW, ABOVE = types.state
     track_wave = make_wave_tracker(features)
-    _, _, wave_quiet, wave_update = make_wave_gates(features.particle_max if wave_gated(features) else None)
+    _, _, wave_quiet, wave_update = make_wave_gates(wave_acc_particles(features))
     HELD = held_type(features)
     WAVE_ACC = wave_acc_type(features)
     WAVE_GATED = wave_gated(features)
@@ -359,7 +366,7 @@ def _held_loaders(features: KernelFeatures):
     f64 = wp.float64
     Params, _, _, _ = make_structs(features.precision, features.history_size, features.coefficient_count)
     GateT = gate_matrix(features)
-    _, wave_gate, _, _ = make_wave_gates(features.particle_max if wave_gated(features) else None)
+    _, wave_gate, _, _ = make_wave_gates(wave_acc_particles(features))
     NMAX = features.particle_max
     UNIFORM = features.uniform_particles
     SLOTS = len(PARTICLE_SLOTS)
